@@ -149,3 +149,38 @@ def test_cli_bad_no_spray_file_is_a_clean_error(tmp_path, capsys):
     code = main(["plan", str(site), "--radius", "1.5", "--no-spray", str(tmp_path / "none.kml")])
     _, err = capsys.readouterr()
     assert code == 2 and "no such file" in err and "Traceback" not in err
+
+
+def test_a_mission_crossing_an_obstacle_is_never_written(tmp_path):
+    from sprayplan.plan import Plan
+
+    field = Field.from_geodetic(FIELD, ORIGIN, holes=[OBSTACLE])
+    straight = Plan(np.array([(-15.0, 0.0), (15.0, 0.0)]), np.array([True]), field, 1.5, 5.0, 2.0, "hand")
+    for suffix in (".waypoints", ".plan", ".fence", ".fen"):
+        with pytest.raises(InputError, match="breach its geofence"):
+            export(straight, tmp_path / f"m{suffix}")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupted_run_leaves_no_mission_file(tmp_path, capsys, monkeypatch):
+    import sprayplan.formats.waypoints as waypoints
+
+    site = tmp_path / "site.geojson"
+    site.write_text(json.dumps(field_to_geojson(FIELD)))
+    real = waypoints.write_items
+
+    def interrupted(items, path):
+        from sprayplan.atomic import atomic_path
+
+        with atomic_path(path) as tmp:
+            tmp.write_text("QGC WPL 110\n0\t1\t0\t16")  # half a mission, then Ctrl-C
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(waypoints, "write_items", interrupted)
+    out = tmp_path / "m.waypoints"
+    assert main(["plan", str(site), "--radius", "1.5", "--mission", str(out)]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["site.geojson"]
+    monkeypatch.setattr(waypoints, "write_items", real)
+    assert main(["plan", str(site), "--radius", "1.5", "--mission", str(out)]) == 0
+    assert out.read_text().startswith("QGC WPL 110\n")

@@ -132,3 +132,40 @@ def test_r_just_below_inradius_is_planned_and_covered():
     plan = sprayplan.plan(field, radius=r, method="paper")
     assert not plan.hover
     assert evaluate(plan).excursion_outside_eroded_m <= 1e-6
+
+
+def _every_candidate(vertices, radius, s, e, speed, yaw_rate):
+    """The paper's planner the slow way: build every candidate route and cost it."""
+    from sprayplan.calipers import edge_antipodes, edge_heights
+    from sprayplan.planners.paper import closed_tour
+    from sprayplan.polyline import dedupe
+    from sprayplan.ring import Ring
+    from sprayplan.sweep import edge_frame, frontier_body, spaced_offsets
+
+    ring = Ring(vertices)
+    best = math.inf
+    for edge, apex in enumerate(edge_antipodes(vertices)):
+        offsets = spaced_offsets(float(edge_heights(vertices, edge, apex)), 2.0 * radius)
+        if len(offsets) == 0:
+            continue
+        for first_forward in (True, False):
+            body = dedupe(frontier_body(vertices, edge_frame(vertices, edge), offsets, first_forward))
+            for b in (body, body[::-1]):
+                for ccw in (True, False):
+                    tour = closed_tour(ring, b[-1], ccw)
+                    best = min(best, turn_cost(np.vstack([s, b, tour, e]), speed, yaw_rate))
+    return best
+
+
+@given(fields_and_radii(max_lines=30), st.floats(0, 1), st.floats(0, 1))
+def test_closed_form_costs_pick_the_cheapest_built_route(case, a, b):
+    polygon, radius = case
+    minx, miny, maxx, maxy = polygon.bounds
+    start = np.array([minx + a * (maxx - minx), miny + b * (maxy - miny)])
+    plan = sprayplan.plan(polygon, radius=radius, method="paper", start=start, end=start)
+    vertices = convex_ring(erode(polygon, radius))
+    vehicle = sprayplan.Vehicle()
+    slow = _every_candidate(vertices, radius, plan.start, plan.end, vehicle.speed, vehicle.yaw_rate)
+    if math.isfinite(slow):
+        chosen = turn_cost(plan.waypoints, vehicle.speed, vehicle.yaw_rate)
+        assert chosen == pytest.approx(slow, rel=1e-9, abs=1e-9)

@@ -131,9 +131,9 @@ def plan(
     start_xy = _point(start, "start")
     end_xy = _point(end, "end")
     planning = _shrunk(field, margin)
-    region = erode(planning.polygon, radius)
+    region = planning.eroded(radius)
     notes: list[str] = []
-    spray_region = erode(planning.target, radius)
+    spray_region = planning.eroded(radius, target=True)
     if spray_region.is_empty or (planning.is_convex and len(convex_ring(region)) < 3):
         if spray_region.is_empty and not allow_hover:
             raise FootprintTooLargeError(radius, largest_radius(planning)[0])
@@ -154,7 +154,7 @@ def plan(
     if footprint is not None:
         # the planner picks the heading; a point clear of the ellipse's long semi-axis is
         # safe for every heading
-        any_heading = erode(planning.polygon, max(footprint.semi_x, footprint.semi_y))
+        any_heading = planning.eroded(max(footprint.semi_x, footprint.semi_y))
         safe = any_heading if not any_heading.is_empty else region
     default = np.asarray(nearest_points(safe, first_vertex)[0].coords[0])
     s = default if start_xy is None else start_xy

@@ -3,7 +3,7 @@
 For every edge ``i`` (from vertex ``i`` to ``i + 1``) the antipodal vertex is the vertex
 farthest from the edge's supporting line; the distance is the polygon's width across that
 edge. Rotating calipers find all of them in O(n): the farthest vertex only moves forward
-as the edge advances around the ring.
+as the edge advances around the ring (here found for all edges at once).
 """
 
 from __future__ import annotations
@@ -21,26 +21,43 @@ def edge_heights(ring: np.ndarray, edge: int, vertices: np.ndarray | int) -> np.
 
 
 def edge_antipodes(ring: np.ndarray) -> np.ndarray:
-    """Antipodal vertex index for each edge of a convex counter-clockwise ``ring``, O(n)."""
+    """Antipodal vertex index for each edge of a convex counter-clockwise ``ring``.
+
+    The calipers' rotation in closed form: the vertex farthest from edge ``i``'s line is
+    the one whose cone of outward normals holds the direction opposite the edge's, i.e.
+    the first vertex ``j`` whose following edge turns at least half a turn from edge ``i``
+    (edge directions increase monotonically round a convex ring); a binary search over
+    the unwrapped edge angles, O(n log n) and vectorised. Of two vertices equally far (an
+    edge parallel to ``i``), the first counter-clockwise."""
     n = len(ring)
     if n < 3:
         raise ValueError("rotating calipers need a polygon with at least 3 vertices")
-    antipodes = np.empty(n, dtype=int)
-    j = 1
-    for i in range(n):
-        if i == 0:
-            heights = edge_heights(ring, 0, np.arange(n))
-            j = int(np.argmax(heights))
-        else:
-            current = float(edge_heights(ring, i, j))
-            while True:
-                following = float(edge_heights(ring, i, (j + 1) % n))
-                if following <= current:
-                    break
-                j = (j + 1) % n
-                current = following
-        antipodes[i] = j
+    d = np.roll(ring, -1, axis=0) - ring
+    angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    angle = angle - angle[0]
+    turns = np.concatenate([angle, angle + 2.0 * np.pi, [angle[0] + 4.0 * np.pi]])
+    tolerance = 1e-12 * 2.0 * np.pi
+    j = np.searchsorted(turns, angle + np.pi - tolerance, side="left")
+    antipodes = j % n
+    # a hair of rounding can pick the neighbour of the farthest vertex: settle on the farther
+    for shift in (-1, 1):
+        other = (antipodes + shift) % n
+        edges = np.arange(n)
+        better = (
+            edge_heights_many(ring, edges, other)
+            > edge_heights_many(ring, edges, antipodes) * (1 + 1e-12) + 1e-12
+        )
+        antipodes = np.where(better, other, antipodes)
     return antipodes
+
+
+def edge_heights_many(ring: np.ndarray, edges: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """Distance (m) of vertex ``vertices[k]`` inside the supporting line of ``edges[k]``."""
+    n = len(ring)
+    a = ring[edges]
+    d = ring[(edges + 1) % n] - a
+    rel = ring[vertices] - a
+    return (d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]) / np.hypot(d[:, 0], d[:, 1])
 
 
 def edge_antipodes_brute_force(ring: np.ndarray) -> np.ndarray:
@@ -53,7 +70,7 @@ def widths(ring: np.ndarray, antipodes: np.ndarray | None = None) -> np.ndarray:
     """Width (m) of the polygon across each edge."""
     if antipodes is None:
         antipodes = edge_antipodes(ring)
-    return np.array([float(edge_heights(ring, i, antipodes[i])) for i in range(len(ring))])
+    return edge_heights_many(ring, np.arange(len(ring)), antipodes)
 
 
 def min_width_edge(ring: np.ndarray) -> tuple[int, float]:

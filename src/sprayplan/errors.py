@@ -26,10 +26,13 @@ class FootprintTooLargeError(FieldError):
     def __init__(self, radius: float, max_radius: float, what: str | None = None) -> None:
         self.radius = radius
         self.max_radius = max_radius
-        what = what or f"footprint radius {radius:.3f} m"
+        digits = 3
+        while digits < 9 and f"{radius:.{digits}f}" == f"{max_radius:.{digits}f}":
+            digits += 1  # show where the two differ
+        what = what or f"footprint radius {radius:.{digits}f} m"
         super().__init__(
             f"{what} does not fit inside the field: the largest radius that fits is "
-            f"{max_radius:.3f} m; fly lower, use a smaller sprinkler, or pass --allow-hover to "
+            f"{max_radius:.{digits}f} m; fly lower, use a smaller sprinkler, or pass --allow-hover to "
             "accept a single hover point"
         )
 

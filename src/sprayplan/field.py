@@ -258,6 +258,17 @@ class Field:
             [local(z) for z in no_spray],
         )
 
+    def eroded(self, radius: float, target: bool = False) -> BaseGeometry:
+        """The field (or, with ``target``, the part to spray) eroded by ``radius`` metres,
+        computed once per radius (a field is immutable)."""
+        from .region import erode
+
+        cache = self.__dict__.setdefault("_eroded", {})
+        key = (float(radius), bool(target and self.no_spray))
+        if key not in cache:
+            cache[key] = erode(self.target if key[1] else self.polygon, radius)
+        return cache[key]
+
     @property
     def parts(self) -> list[Polygon]:
         return polygons_of(self.polygon)

@@ -22,6 +22,17 @@ QUAD_SEGS = 16
 """Segments per quarter circle in every buffer, so that areas compare like with like."""
 
 
+def _meets(normal: np.ndarray, level: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """Where lines ``a`` and ``b`` cross at offset ``t``: ``x0 + t x1`` (NaN where parallel)."""
+    (pa, qa), (pb, qb) = normal[a].T, normal[b].T
+    det = pa * qb - qa * pb
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(np.abs(det) < 1e-14, np.nan, 1.0 / det)
+    x0 = np.column_stack([(qb * level[a] - qa * level[b]) * inv, (pa * level[b] - pb * level[a]) * inv])
+    x1 = np.column_stack([(qb - qa) * inv, (pa - pb) * inv])
+    return x0, x1
+
+
 def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     """Exact inward offset of a convex counter-clockwise ring by ``distance`` (m): the
     vertices of the intersection of its edges' half-planes moved inwards, ``(k, 2)``, or an
@@ -30,7 +41,8 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     Each offset edge shrinks linearly as the distance grows; edges are dropped in the
     order in which they shrink to nothing (a heap of collapse distances, updated for the
     two neighbours of every dropped edge), which is the straight skeleton of a convex
-    polygon. O(n log n).
+    polygon. O(n log n); when no edge collapses before ``distance`` (the usual case) the
+    offset vertices are computed at once.
     """
     ring = np.asarray(ring, float)
     n = len(ring)
@@ -38,14 +50,32 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     d /= np.hypot(d[:, 0], d[:, 1])[:, None]
     normal = np.column_stack([-d[:, 1], d[:, 0]])
     level = np.einsum("ij,ij->i", normal, ring)  # edge line i at offset t: normal_i . x = level_i + t
+    index = np.arange(n)
+    start0, start1 = _meets(normal, level, (index - 1) % n, index)
+    end0, end1 = np.roll(start0, -1, axis=0), np.roll(start1, -1, axis=0)  # edge i ends where i + 1 starts
+    length0 = np.einsum("ij,ij->i", end0 - start0, d)
+    rate = np.einsum("ij,ij->i", end1 - start1, d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        collapse = np.where(rate >= 0, np.inf, -length0 / rate)
+    collapse = np.where(np.isnan(collapse), -np.inf, collapse)  # parallel neighbours: already gone
+    if collapse.min() >= distance:
+        vertices = start0 + distance * start1
+        return vertices if np.all(np.isfinite(vertices)) else np.empty((0, 2))
+    return _offset_by_collapse(d.tolist(), normal.tolist(), level.tolist(), distance)
 
-    def meet(a: int, b: int) -> tuple[np.ndarray, np.ndarray] | None:
-        """Where lines ``a`` and ``b`` cross at offset ``t``: ``x0 + t x1``."""
-        det = normal[a, 0] * normal[b, 1] - normal[a, 1] * normal[b, 0]
+
+def _offset_by_collapse(d: list, normal: list, level: list, distance: float) -> np.ndarray:
+    """:func:`convex_offset` when edges collapse: the heap of collapse distances, in plain
+    floats (a few microseconds per edge)."""
+    n = len(d)
+
+    def meet(a: int, b: int) -> tuple[float, float, float, float] | None:
+        (pa, qa), (pb, qb) = normal[a], normal[b]
+        det = pa * qb - qa * pb
         if abs(det) < 1e-14:
             return None
-        inverse = np.array([[normal[b, 1], -normal[a, 1]], [-normal[b, 0], normal[a, 0]]]) / det
-        return inverse @ np.array([level[a], level[b]]), inverse @ np.ones(2)
+        la, lb = level[a], level[b]
+        return (qb * la - qa * lb) / det, (pa * lb - pb * la) / det, (qb - qa) / det, (pa - pb) / det
 
     before = [(i - 1) % n for i in range(n)]
     after = [(i + 1) % n for i in range(n)]
@@ -54,12 +84,13 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
         start, end = meet(before[i], i), meet(i, after[i])
         if start is None or end is None:
             return -math.inf  # its neighbours are parallel: it is already gone
-        length0 = float((end[0] - start[0]) @ d[i])
-        rate = float((end[1] - start[1]) @ d[i])
+        dx, dy = d[i]
+        length0 = (end[0] - start[0]) * dx + (end[1] - start[1]) * dy
+        rate = (end[2] - start[2]) * dx + (end[3] - start[3]) * dy
         return math.inf if rate >= 0 else -length0 / rate
 
-    alive = np.ones(n, bool)
-    version = np.zeros(n, int)
+    alive = [True] * n
+    version = [0] * n
     heap = [(collapse(i), i, 0) for i in range(n)]
     heapq.heapify(heap)
     count = n
@@ -77,15 +108,15 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
         after[a], before[b] = b, a
         for j in (a, b):
             version[j] += 1
-            heapq.heappush(heap, (collapse(j), j, int(version[j])))
-    first = int(np.flatnonzero(alive)[0])
+            heapq.heappush(heap, (collapse(j), j, version[j]))
+    first = alive.index(True)
     vertices = []
     k = first
     while True:
         crossing = meet(before[k], k)
         if crossing is None:
             return np.empty((0, 2))
-        vertices.append(crossing[0] + distance * crossing[1])
+        vertices.append((crossing[0] + distance * crossing[2], crossing[1] + distance * crossing[3]))
         k = after[k]
         if k == first:
             return np.array(vertices)

@@ -195,3 +195,124 @@ def covering_segments(
     # where u0 > u1 a single point covers the strip: every centre in [u1, u0] does, so the
     # whole interval is returned as the segment (it keeps the sprayer moving)
     return np.minimum(u0, u1), np.maximum(u0, u1)
+
+
+@dataclass(frozen=True)
+class FrontierSweeps:
+    """Every rotating-calipers sweep of a convex ring at once (see :func:`frontier_sweeps`):
+    one row per edge and first-line direction, with what a route's cost needs and nothing
+    more. Points are ENU metres; positions ``*_s`` are arc lengths on the ring."""
+
+    edge: np.ndarray  # (C,) edge the lines are parallel to
+    first_forward: np.ndarray  # (C,) bool
+    lines: np.ndarray  # (C,)
+    first: np.ndarray  # (C, 2) the body's first point
+    second: np.ndarray  # (C, 2) its second
+    penultimate: np.ndarray  # (C, 2)
+    last: np.ndarray  # (C, 2)
+    first_s: np.ndarray  # (C,)
+    last_s: np.ndarray  # (C,)
+    length: np.ndarray  # (C,) m
+    turning: np.ndarray  # (C,) rad, total heading change along the body
+    exact: np.ndarray  # (C,) bool: False where a chord is too short for the closed forms
+
+
+def _chain_crossings(ring, normal, start, count, level, rising):
+    """Vectorised bisection along ring chains: for chain ``j`` (vertices ``start[j] + m``,
+    ``m = 0..count[j]``, heights ``normal[j] . (x - base)`` monotone) the segment where the
+    height passes ``level[j]``: the index of its first vertex and the crossing point."""
+    n = len(ring)
+    lo = np.zeros(len(start), int)
+    hi = np.asarray(count, int).copy()
+
+    def height(m):
+        return np.einsum("ij,ij->i", normal[1], ring[(start + m) % n] - normal[0])
+
+    while np.any(hi - lo > 1):
+        mid = (lo + hi) // 2
+        below = height(mid) < level if rising else height(mid) > level
+        lo = np.where(below & (hi - lo > 1), mid, lo)
+        hi = np.where(~below & (hi - lo > 1), mid, hi)
+    a, b = (start + lo) % n, (start + hi) % n
+    ha, hb = height(lo), height(hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.where(hb != ha, (level - ha) / (hb - ha), 0.0), 0.0, 1.0)
+    return a, ring[a] + t[:, None] * (ring[b] - ring[a])
+
+
+def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
+    """The rotating calipers path planner's sweeps of a convex counter-clockwise ``ring``
+    (the paper's: lines parallel to each edge at ``r, 3r, ...`` up to its antipodal vertex,
+    joined along the frontier, the first flown from either end), summarised in closed
+    form: chord ends by bisection along the two monotone chains between each edge and its
+    antipode, join lengths as arc lengths, and the heading change of a body with ``L``
+    lines ``pi (L - 1)`` (each join turns the vehicle round, always the same way on a convex
+    chain). O(n log n) for all ``n`` edges together; :func:`frontier_body` builds the
+    winner."""
+    from .calipers import edge_antipodes
+
+    ring = np.asarray(ring, float)
+    n = len(ring)
+    following = np.roll(ring, -1, axis=0)
+    direction = following - ring
+    direction /= np.hypot(direction[:, 0], direction[:, 1])[:, None]
+    normal = np.column_stack([-direction[:, 1], direction[:, 0]])
+    apex = edge_antipodes(ring)
+    width = np.einsum("ij,ij->i", normal, ring[apex] - ring)
+    spacing = 2.0 * radius
+    counts = np.where(width > 0, np.maximum(0, np.ceil((width - spacing / 2.0) / spacing - 1e-12)), 0)
+    counts = counts.astype(int)  # as spaced_offsets: lines at s/2, 3s/2, ... below the width
+    swept = np.flatnonzero(counts)
+    if len(swept) == 0:
+        points, numbers = np.empty((0, 2)), np.empty(0)
+        return FrontierSweeps(*(np.empty(0, int),) * 3, *(points,) * 4, *(numbers,) * 4, np.empty(0, bool))
+    edge = np.repeat(np.arange(n), counts)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    k = np.arange(len(edge)) - starts[edge]
+    level = spacing / 2.0 + spacing * k
+    frame = (ring[edge], normal[edge])
+    # the high-u chain runs from the edge's end up to the apex, the low-u chain down from it
+    hi_seg, hi_point = _chain_crossings(ring, frame, edge + 1, (apex[edge] - edge - 1) % n, level, True)
+    lo_seg, lo_point = _chain_crossings(ring, frame, apex[edge], (edge - apex[edge]) % n, level, False)
+    cumulative = np.concatenate([[0.0], np.cumsum(np.hypot(*(following - ring).T))])
+    perimeter = float(cumulative[-1])
+    hi_s = cumulative[hi_seg] + np.hypot(*(hi_point - ring[hi_seg]).T)
+    lo_s = cumulative[lo_seg] + np.hypot(*(lo_point - ring[lo_seg]).T)
+    chord = np.hypot(*(hi_point - lo_point).T)
+    more = k < counts[edge] - 1  # a join follows this line
+    up = np.where(more, (np.roll(hi_s, -1) - hi_s) % perimeter, 0.0)  # along the high-u chain
+    down = np.where(more, (lo_s - np.roll(lo_s, -1)) % perimeter, 0.0)
+    first, last = starts[swept], starts[swept] + counts[swept] - 1
+    chords = np.bincount(edge, chord, minlength=n)[swept]
+    exact = np.minimum.reduceat(chord, first) > 1e-6
+    columns = []
+    for first_forward in (True, False):
+        forward = (k % 2 == 0) == first_forward  # line flown from its low-u end
+        joins = np.bincount(edge, np.where(forward, up, down), minlength=n)[swept]
+        ends_hi = forward[last]
+        columns.append(
+            (
+                (lo_point if first_forward else hi_point)[first],
+                (hi_point if first_forward else lo_point)[first],
+                np.where(ends_hi[:, None], lo_point[last], hi_point[last]),
+                np.where(ends_hi[:, None], hi_point[last], lo_point[last]),
+                (lo_s if first_forward else hi_s)[first],
+                np.where(ends_hi, hi_s[last], lo_s[last]),
+                chords + joins,
+            )
+        )
+
+    def interleave(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.stack([a, b], axis=1).reshape(-1, *a.shape[1:])
+
+    fields = [interleave(a, b) for a, b in zip(*columns, strict=True)]
+    lines = np.repeat(counts[swept], 2)
+    return FrontierSweeps(
+        np.repeat(swept, 2),
+        np.tile([True, False], len(swept)),
+        lines,
+        *fields[:6],
+        fields[6],
+        math.pi * (lines - 1),
+        np.repeat(exact, 2),
+    )

@@ -16,14 +16,16 @@ take-off point and to the landing point are flown with the sprayer off.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..calipers import edge_antipodes, edge_heights
 from ..flight import turn_cost
-from ..polyline import PathBuilder, dedupe, path_length
-from ..region import convex_ring, erode
+from ..polyline import PathBuilder, dedupe
+from ..region import convex_ring
 from ..ring import Ring
-from ..sweep import edge_frame, frontier_body, spaced_offsets
+from ..sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets
 from .base import PlanRequest, Route, register
 
 
@@ -42,19 +44,11 @@ def _assemble(start, body, tour, end) -> tuple[np.ndarray, np.ndarray]:
     return path.build()
 
 
-def frontier_bodies(vertices: np.ndarray, radius: float):
-    """Every RCPP sweep of the convex eroded field ``vertices``: for each edge, lines
-    parallel to it at ``r, 3r, ...`` joined along the frontier, flown from either side and
-    starting at either end. Yields ``(body, edge)``."""
-    for edge, apex in enumerate(edge_antipodes(vertices)):
-        offsets = spaced_offsets(float(edge_heights(vertices, edge, apex)), 2.0 * radius)
-        if len(offsets) == 0:
-            continue
-        frame = edge_frame(vertices, edge)
-        for first_forward in (True, False):
-            body = dedupe(frontier_body(vertices, frame, offsets, first_forward))
-            yield body, edge
-            yield body[::-1], edge
+def _body(vertices: np.ndarray, radius: float, edge: int, first_forward: bool, reverse: bool) -> np.ndarray:
+    apex = edge_antipodes(vertices)[edge]
+    offsets = spaced_offsets(float(edge_heights(vertices, edge, apex)), 2.0 * radius)
+    body = dedupe(frontier_body(vertices, edge_frame(vertices, edge), offsets, first_forward))
+    return body[::-1] if reverse else body
 
 
 def tour_only(ring: Ring, start: np.ndarray) -> np.ndarray:
@@ -63,57 +57,135 @@ def tour_only(ring: Ring, start: np.ndarray) -> np.ndarray:
     return ring.nearest(start)[1].reshape(1, 2)
 
 
+def _turn(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Heading change (rad) from direction ``u`` to ``w`` (rows); 0 where either is a
+    point, as a polyline's zero-length segments do not turn it."""
+    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    dot = np.einsum("ij,ij->i", u, w)
+    moving = (np.hypot(*u.T) > 1e-9) & (np.hypot(*w.T) > 1e-9)
+    return np.where(moving, np.abs(np.arctan2(cross, dot)), 0.0)
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """The ``8 n`` candidate routes of the paper's planner, flattened: sweep row, reversed,
+    tour direction; their ends, and the tour's first and last vertex."""
+
+    row: np.ndarray
+    reverse: np.ndarray
+    ccw: np.ndarray
+    head: np.ndarray  # first point of the body
+    second: np.ndarray
+    before_foot: np.ndarray  # the body's point before its end
+    foot: np.ndarray  # its end, where the closing tour starts and ends
+    tour_first: np.ndarray
+    tour_last: np.ndarray
+    tour_turning: np.ndarray
+    length: np.ndarray  # body length
+    turning: np.ndarray  # body heading change
+
+
+def _candidates(ring: Ring, sweeps) -> _Candidates:
+    n = len(ring.vertices)
+    vertices = ring.vertices
+    before = vertices - np.roll(vertices, 1, axis=0)
+    after = np.roll(vertices, -1, axis=0) - vertices
+    exterior = _turn(before, after)
+    tol = 1e-9 * max(ring.perimeter, 1.0)
+    rows = np.arange(len(sweeps.edge))
+    row = np.repeat(rows, 4)
+    reverse = np.tile([False, False, True, True], len(rows))
+    ccw = np.tile([True, False, True, False], len(rows))
+    pick = lambda a, b: np.where(reverse[:, None], b[row], a[row])  # noqa: E731
+    head, second = pick(sweeps.first, sweeps.last), pick(sweeps.second, sweeps.penultimate)
+    before_foot, foot = pick(sweeps.penultimate, sweeps.second), pick(sweeps.last, sweeps.first)
+    foot_s = np.where(reverse, sweeps.first_s[row], sweeps.last_s[row]) % ring.perimeter
+    segment = np.clip(np.searchsorted(ring.cumulative, foot_s, side="right") - 1, 0, n - 1)
+    at_start = foot_s - ring.cumulative[segment] <= tol
+    at_end = ring.cumulative[segment + 1] - foot_s <= tol
+    first = np.where(ccw, segment + 1 + at_end, segment - at_start) % n
+    last = np.where(ccw, segment - at_start, segment + 1 + at_end) % n
+    skipped = np.where(at_start, exterior[segment], np.where(at_end, exterior[(segment + 1) % n], 0.0))
+    return _Candidates(
+        row,
+        reverse,
+        ccw,
+        head,
+        second,
+        before_foot,
+        foot,
+        vertices[first],
+        vertices[last],
+        2.0 * np.pi - skipped,
+        sweeps.length[row],
+        sweeps.turning[row],
+    )
+
+
 def shortest_frontier_route(vertices: np.ndarray, radius: float, s: np.ndarray, e: np.ndarray):
     """The shortest of the paper's candidate routes (waypoints, spray flags): no route the
     paper's planner can choose is shorter."""
     ring = Ring(vertices)
-    best = (np.inf, None)
-    bodies = list(frontier_bodies(vertices, radius)) or [(tour_only(ring, s), -1)]
-    for body, _edge in bodies:
-        for ccw in (True, False):
-            tour = closed_tour(ring, body[-1], ccw)
-            length = (
-                float(np.hypot(*(body[0] - s)))
-                + path_length(body)
-                + path_length(tour)
-                + float(np.hypot(*(tour[-1] - e)))
-            )
-            if length < best[0]:
-                best = (length, (body, tour))
-    return _assemble(s, *best[1], e)
+    sweeps = frontier_sweeps(vertices, radius)
+    if len(sweeps.edge) == 0:
+        body = tour_only(ring, s)
+        return _assemble(s, body, closed_tour(ring, body[-1], True), e)
+    c = _candidates(ring, sweeps)
+    length = np.hypot(*(c.head - s).T) + c.length + ring.perimeter + np.hypot(*(c.foot - e).T)
+    k = int(np.argmin(length))
+    edge, first_forward = int(sweeps.edge[c.row[k]]), bool(sweeps.first_forward[c.row[k]])
+    body = _body(vertices, radius, edge, first_forward, bool(c.reverse[k]))
+    return _assemble(s, body, closed_tour(ring, body[-1], True), e)
 
 
 @register("paper", convex_only=True)
 def plan_paper(request: PlanRequest) -> Route:
-    """Algorithm 1 of the seed paper over the convex field of ``request``."""
+    """Algorithm 1 of the seed paper over the convex field of ``request``: every candidate
+    costed by the paper's cost (distance / speed + heading change / yaw rate), in closed
+    form from :func:`~sprayplan.sweep.frontier_sweeps`; only the cheapest is built."""
     radius = request.radius
     speed, yaw_rate = request.vehicle.speed, request.vehicle.yaw_rate
-    vertices = convex_ring(erode(request.field.polygon, radius))
+    vertices = convex_ring(request.field.eroded(radius))
     ring = Ring(vertices)
     s, e = request.start, request.end
 
     def cost(points: np.ndarray) -> float:
         return turn_cost(points, speed, yaw_rate)
 
-    def joint(a: np.ndarray, b: np.ndarray) -> float:
-        """Cost added by flying ``a`` then ``b`` (sharing their joint) over each alone."""
-        return cost(np.vstack([a, b])) - cost(a) - cost(b)
-
-    best = (np.inf, None)
-    for b, edge in frontier_bodies(vertices, radius):
-        head = joint(s.reshape(1, 2), b[:2]) + cost(b)
-        for ccw in (True, False):
-            tour = closed_tour(ring, b[-1], ccw)
-            total = head + joint(b[-2:], tour[:2]) + cost(tour) + joint(tour[-2:], e.reshape(1, 2))
-            if total < best[0]:
-                best = (total, (b, tour, edge))
+    sweeps = frontier_sweeps(vertices, radius)
     notes: tuple[str, ...] = ()
-    if best[1] is None:
+    if len(sweeps.edge) == 0:
         body = tour_only(ring, s)
         tours = [closed_tour(ring, body[0], ccw) for ccw in (True, False)]
         tour = min(tours, key=lambda t: cost(np.vstack([s, t, e])))
-        best = (0.0, (body, tour, -1))
         notes = ("eroded field narrower than half a line spacing: covered by the frontier tour",)
-    body, tour, edge = best[1]
+        edge = -1
+    else:
+        c = _candidates(ring, sweeps)
+        starts = np.broadcast_to(s, c.head.shape)
+        ends = np.broadcast_to(e, c.foot.shape)
+        total = (
+            np.hypot(*(c.head - s).T) / speed
+            + _turn(c.head - starts, c.second - c.head) / yaw_rate
+            + c.length / speed
+            + c.turning / yaw_rate
+            + _turn(c.foot - c.before_foot, c.tour_first - c.foot) / yaw_rate
+            + ring.perimeter / speed
+            + c.tour_turning / yaw_rate
+            + np.hypot(*(c.foot - e).T) / speed
+            + _turn(c.foot - c.tour_last, ends - c.foot) / yaw_rate
+        )
+        inexact = ~sweeps.exact[c.row]
+        for k in np.flatnonzero(inexact):  # a chord too short for the closed forms: build it
+            row = c.row[k]
+            b = _body(
+                vertices, radius, int(sweeps.edge[row]), bool(sweeps.first_forward[row]), bool(c.reverse[k])
+            )
+            tour = closed_tour(ring, b[-1], bool(c.ccw[k]))
+            total[k] = cost(np.vstack([s, b, tour, e]))
+        k = int(np.argmin(total))
+        edge = int(sweeps.edge[c.row[k]])
+        body = _body(vertices, radius, edge, bool(sweeps.first_forward[c.row[k]]), bool(c.reverse[k]))
+        tour = closed_tour(ring, body[-1], bool(c.ccw[k]))
     points, spray = _assemble(s, body, tour, e)
-    return Route(points, spray, notes, {"direction_edge": int(edge), "eroded_vertices": len(vertices)})
+    return Route(points, spray, notes, {"direction_edge": edge, "eroded_vertices": len(vertices)})

@@ -46,6 +46,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from ..errors import FootprintTooLargeError, InputError
+from ..field import Field
 from ..flight import flight_time
 from ..footprint import GroundFootprint, apply, apply_points
 from ..polyline import PathBuilder, path_length
@@ -86,9 +87,12 @@ class Regions:
     m2: np.ndarray
 
 
-def _regions(field: Polygon, radius: float) -> Regions:
-    m1 = convex_ring(erode(field, radius))
-    m2 = convex_ring(erode(field, 2.0 * radius))
+def _regions(field: Polygon | Field, radius: float) -> Regions:
+    """``M'`` and ``M''`` of a polygon (or of a :class:`Field`, whose erosions are cached)."""
+    eroded = field.eroded if isinstance(field, Field) else lambda distance: erode(field, distance)
+    m1 = convex_ring(eroded(radius))
+    m2 = convex_ring(eroded(2.0 * radius))
+    field = field.polygon if isinstance(field, Field) else field
     return Regions(field, m1, Ring(m1), m2 if len(m2) >= 3 else np.empty((0, 2)))
 
 
@@ -387,7 +391,7 @@ def plan_spray(request: PlanRequest) -> Route:
     routes = ring_routes if completion == "ring" else dry_walk_routes
 
     if footprint.is_circle:
-        regions = _regions(field, footprint.semi_x)
+        regions = _regions(request.field, footprint.semi_x)
         angles = _unique_angles(_edge_angles(regions.m1) + _edge_angles(regions.m2))
         groups = [(_plane(footprint, 0.0), regions, angles)]
     else:

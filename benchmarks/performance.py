@@ -1,0 +1,242 @@
+"""Planning time against the number of vertices and of flight lines, for every planner,
+with growth exponents, peak memory and, when installed, the opencoverage peer.
+
+    python benchmarks/performance.py                    # the README's table and figure
+    python benchmarks/performance.py --quick            # fewer sizes and repeats
+    pip install -e ".[bench]"                          # adds the opencoverage peer
+
+Fields: regular n-gons of radius 50 m (circle-like, fixed size) at r = 5 m for the vertex
+sweep; regular octagons of radius ``lines x r`` at r = 1 m for the line sweep (about
+``lines`` flight lines). Each figure is the median of ``--repeats`` planning calls (the
+call alone: validation, erosion, search and the path), with the interquartile range as
+the spread. The growth exponent is the slope of log(time) against log(size) over sizes
+from 20 up. Peak memory is Python's (tracemalloc, numpy's arrays included; GEOS's own
+allocations are not seen) for one call at each size, and the process's peak resident set.
+
+The peer is opencoverage's ``optimal_sweep`` pattern (its own rotation search over 10,000
+angles and back-and-forth lines over the field) at the same line spacing 2 r; the ratios
+printed are ours over its, for time and for path length.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import resource
+import statistics
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+import sprayplan
+from sprayplan.plot import new_figure, save_figure
+
+PLANNERS = ("paper", "spray", "torres", "choset")
+TARGETS_MS = {10: 1.0, 1000: 50.0}  # issue 9: vertices -> median planning time, paper and spray
+
+
+def ngon(vertices: int, radius: float) -> np.ndarray:
+    angles = 2.0 * math.pi * np.arange(vertices) / vertices + 0.3
+    return np.column_stack([radius * np.cos(angles), radius * np.sin(angles)])
+
+
+def timed(function, repeats: int) -> tuple[float, float, float]:
+    """Median, first and third quartile of the call's wall time (ms)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        function()
+        times.append(1000.0 * (time.perf_counter() - t0))
+    q1, _, q3 = statistics.quantiles(times, n=4) if len(times) > 1 else (times[0],) * 3
+    return statistics.median(times), q1, q3
+
+
+def peak_kib(function) -> float:
+    tracemalloc.start()
+    function()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / 1024.0
+
+
+def growth(sizes: list[int], medians: list[float]) -> float:
+    chosen = [(s, m) for s, m in zip(sizes, medians, strict=True) if s >= 20]
+    if len(chosen) < 2:
+        return math.nan
+    x, y = np.log([s for s, _ in chosen]), np.log([m for _, m in chosen])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def peer():
+    """opencoverage's optimal sweep at line spacing ``2 r``, or None when not installed."""
+    try:
+        from opencoverage.geometry.map import SurveyMap
+        from opencoverage.models import UAV, PinholeCamera
+        from opencoverage.patterns.optimal_sweep import OptimalSweepPattern
+    except ImportError:
+        return None
+    camera = PinholeCamera(0.0032, 8.43, 6.55, 4.92, 3.0)
+
+    def plan(ring: np.ndarray, radius: float) -> np.ndarray:
+        from shapely.geometry import Polygon
+
+        pattern = OptimalSweepPattern(UAV(), camera, SurveyMap.from_polygon(Polygon(ring)))
+        pattern.lateral_spacing = 2.0 * radius
+        return np.asarray(pattern.calculate().path, float)
+
+    return plan
+
+
+def sweep(kind: str, sizes: list[int], planners, repeats: int, peer_plan) -> dict:
+    rows = {}
+    for name in [*planners, *(["opencoverage"] if peer_plan else [])]:
+        rows[name] = []
+        for size in sizes:
+            ring = ngon(size, 50.0) if kind == "vertices" else ngon(8, float(size))
+            radius = 5.0 if kind == "vertices" else 1.0
+            if name == "opencoverage":
+                call = lambda ring=ring, radius=radius: peer_plan(ring, radius)  # noqa: E731
+                length = float(np.hypot(*np.diff(call(), axis=0).T).sum())
+            else:
+                call = lambda ring=ring, radius=radius, name=name: sprayplan.plan(  # noqa: E731
+                    ring, radius=radius, method=name
+                )
+                length = float(np.hypot(*np.diff(call().waypoints, axis=0).T).sum())
+            median, q1, q3 = timed(call, repeats if size <= 200 else max(3, repeats // 2))
+            rows[name].append(
+                {
+                    "size": size,
+                    "median_ms": median,
+                    "q1_ms": q1,
+                    "q3_ms": q3,
+                    "peak_kib": peak_kib(call),
+                    "length_m": length,
+                }
+            )
+            print(f"  {kind} {size:5d} {name:12s} {median:9.3f} ms  [{q1:.3f}, {q3:.3f}]", flush=True)
+    return rows
+
+
+def table(kind: str, rows: dict) -> str:
+    names = list(rows)
+    sizes = [r["size"] for r in rows[names[0]]]
+    lines = [
+        "| " + kind + " | " + " | ".join(f"{n} ms (IQR)" for n in names) + " |",
+        "|---:|" + "---:|" * len(names),
+    ]
+    for k, size in enumerate(sizes):
+        cells = [
+            f"{rows[n][k]['median_ms']:.2f} ({rows[n][k]['q1_ms']:.2f}-{rows[n][k]['q3_ms']:.2f})"
+            for n in names
+        ]
+        lines.append(f"| {size} | " + " | ".join(cells) + " |")
+    exponents = [f"{growth(sizes, [r['median_ms'] for r in rows[n]]):.2f}" for n in names]
+    lines.append("| growth exponent | " + " | ".join(exponents) + " |")
+    peaks = [f"{max(r['peak_kib'] for r in rows[n]) / 1024:.1f}" for n in names]
+    lines.append("| peak Python memory (MB) | " + " | ".join(peaks) + " |")
+    return "\n".join(lines)
+
+
+def figure(results: dict, out: Path) -> Path:
+    fig = new_figure(figsize=(11, 4.2), dpi=110)
+    axes = fig.subplots(1, 2)
+    for ax, (kind, label) in zip(
+        axes,
+        [("vertices", "vertices (r = 5 m, radius 50 m)"), ("lines", "flight lines (r = 1 m, octagon)")],
+        strict=True,
+    ):
+        for name, rows in results[kind].items():
+            sizes = [r["size"] for r in rows]
+            ax.errorbar(
+                sizes,
+                [r["median_ms"] for r in rows],
+                yerr=[
+                    [r["median_ms"] - r["q1_ms"] for r in rows],
+                    [r["q3_ms"] - r["median_ms"] for r in rows],
+                ],
+                marker="o",
+                ms=3,
+                capsize=2,
+                label=name,
+            )
+        if kind == "vertices":
+            ax.plot(list(TARGETS_MS), list(TARGETS_MS.values()), "r*", ms=12, label="targets (paper, spray)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("planning time (ms, median)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--planners", default=",".join(PLANNERS))
+    parser.add_argument("--vertices", default="3,4,6,10,20,50,100,200,500,1000")
+    parser.add_argument("--lines", default="10,20,50,100,200,500,1000")
+    parser.add_argument("--repeats", type=int, default=11)
+    parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
+    parser.add_argument("--out", default="benchmarks/out", help="directory for performance.json and .png")
+    args = parser.parse_args()
+    if args.quick:
+        args.vertices, args.lines, args.repeats = "10,100,1000", "10,100,1000", 3
+    planners = [p for p in args.planners.split(",") if p]
+    peer_plan = peer()
+    print(
+        f"# planning time, {datetime.date.today().isoformat()}; peer: "
+        + (
+            "opencoverage optimal_sweep"
+            if peer_plan
+            else "opencoverage not installed (pip install -e '.[bench]')"
+        )
+    )
+    results = {
+        "vertices": sweep(
+            "vertices", [int(v) for v in args.vertices.split(",")], planners, args.repeats, peer_plan
+        ),
+        "lines": sweep("lines", [int(v) for v in args.lines.split(",")], planners, args.repeats, peer_plan),
+    }
+    print()
+    print(table("vertices", results["vertices"]))
+    print()
+    print(table("lines", results["lines"]))
+    print()
+    for size, target in TARGETS_MS.items():
+        for name in ("paper", "spray"):
+            row = next((r for r in results["vertices"].get(name, []) if r["size"] == size), None)
+            if row is not None:
+                verdict = "met" if row["median_ms"] <= target else "NOT met"
+                print(f"target {name} {size} vertices <= {target:g} ms: {row['median_ms']:.3f} ms, {verdict}")
+    if peer_plan:
+        for kind in ("vertices", "lines"):
+            for name in planners:
+                ratios_t = [
+                    a["median_ms"] / b["median_ms"]
+                    for a, b in zip(results[kind][name], results[kind]["opencoverage"], strict=True)
+                ]
+                ratios_l = [
+                    a["length_m"] / b["length_m"]
+                    for a, b in zip(results[kind][name], results[kind]["opencoverage"], strict=True)
+                ]
+                print(
+                    f"{kind}: {name} / opencoverage: time x{statistics.median(ratios_t):.2f} "
+                    f"(range {min(ratios_t):.2f}-{max(ratios_t):.2f}), "
+                    f"length x{statistics.median(ratios_l):.2f} "
+                    f"(range {min(ratios_l):.2f}-{max(ratios_l):.2f})"
+                )
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    print(f"process peak resident set: {rss:.0f} MB")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "performance.json").write_text(json.dumps(results, indent=1) + "\n")
+    print(f"wrote {figure(results, out / 'performance.png')} and {out / 'performance.json'}")
+
+
+if __name__ == "__main__":
+    main()
