@@ -1,10 +1,12 @@
 import numpy as np
 from hypothesis import given
+from hypothesis import strategies as st
 
 from sprayplan.calipers import (
     edge_antipodes,
     edge_antipodes_brute_force,
     edge_heights,
+    extents,
     min_width_edge,
 )
 from sprayplan.region import convex_ring
@@ -34,3 +36,13 @@ def test_min_width_is_the_smallest_projection_extent(polygon):
     assert width <= extents.min() + 1e-9 * width
     # sampling every 0.05 degrees overestimates the minimum by at most ~diameter x 4e-4
     assert width >= extents.min() - 1e-3 * np.ptp(ring, axis=0).max()
+
+
+@given(convex_polygons(max_vertices=80), st.lists(st.floats(-10.0, 10.0), min_size=1, max_size=20))
+def test_extents_are_the_least_and_greatest_projections(polygon, angles):
+    ring = convex_ring(polygon)
+    low, high = extents(ring, np.array(angles))
+    projection = ring @ np.column_stack([np.cos(angles), np.sin(angles)]).T
+    scale = float(np.abs(ring).max())
+    assert np.allclose(low, projection.min(axis=0), rtol=0, atol=1e-9 * scale)
+    assert np.allclose(high, projection.max(axis=0), rtol=0, atol=1e-9 * scale)

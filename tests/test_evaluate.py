@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 from sprayplan.evaluate import evaluate_path, excursion, sprayed_region
-from sprayplan.flight import Vehicle, flight_time, segment_times, trapezoid_time
+from sprayplan.flight import Vehicle, flight_time, flight_times, segment_times, trapezoid_time
 
 FIELD = Polygon([(0, 0), (40, 0), (40, 20), (0, 20)])
 
@@ -121,6 +121,44 @@ def test_judge_survives_a_buffer_vertex_on_a_field_vertex():
     assert sprayed_region(pts, np.array([False] + [True] * 6), 6.5).is_valid
 
 
+def test_a_headland_ring_round_an_obstacle_does_not_wet_it():
+    # found by the property run: GEOS fills the buffer of this all-but-closed ring (its ends
+    # 2e-16 m apart), which would wet the obstacle in the middle of the field
+    ring = np.array(
+        [
+            [17.02564351158757, -1.9571047294342427],
+            [16.996292826319554, -1.900148269611826],
+            [11.323760269795674, 10.558262949484728],
+            [-2.6717207792092776, 13.316813249724468],
+            [-16.02121010779562, 8.17494121794929],
+            [-19.091225981270913, -7.068752740186335],
+            [-13.92901063251987, -10.785914086934058],
+            [-11.620072979478659, -10.678431566401008],
+            [-11.601337072214065, -10.677692714960589],
+            [-5.652881700311019, -10.485418132469244],
+            [-5.513077101365008, -10.488309649840327],
+            [-5.374362827380816, -10.50597421754522],
+            [-5.238295532437312, -10.53821360348726],
+            [0.6512132041318522, -12.267781057540851],
+            [12.803697821450939, -7.826542089078197],
+            [18.947616593535276, -5.286225449774856],
+            [17.05499419685559, -2.0140611892566613],
+            [17.02564351158757, -1.957104729434243],
+        ]
+    )
+    obstacle = Polygon(
+        [
+            (-11.865863113124117, 3.5611026369021754),
+            (-9.422830277803799, 1.1182690147268843),
+            (-7.975987216842094, 2.565230065777607),
+            (-10.419020052162413, 5.008063687952897),
+        ]
+    )
+    wet = sprayed_region(ring, np.ones(len(ring) - 1, bool), 1.3184249237610546)
+    assert wet.intersection(obstacle).area == 0.0
+    assert len(wet.interiors) == 1
+
+
 @given(
     st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=2, max_size=12),
     st.lists(st.sampled_from([2.0, 4.0]), min_size=12, max_size=12),
@@ -133,3 +171,15 @@ def test_segment_times_add_up_to_the_flight_time(points, levels):
     ends = (altitudes[0] + altitudes[-1]) / v.vertical_speed
     assert segment_times(pts, v, altitudes).sum() + ends == pytest.approx(total, rel=1e-9, abs=1e-9)
     assert np.all(segment_times(pts, v, altitudes) >= 0)
+
+
+polylines = st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=1, max_size=10)
+
+
+@given(st.lists(polylines, min_size=1, max_size=5), st.floats(0.0, 20.0))
+def test_many_flight_times_at_once_equal_one_by_one(many, altitude):
+    v = Vehicle(speed=3.0, acceleration=0.7)
+    points = np.concatenate([np.array(p, float) for p in many])
+    groups = np.repeat(np.arange(len(many)), [len(p) for p in many])
+    want = [flight_time(np.array(p, float), v, altitude).total for p in many]
+    assert flight_times(points, groups, v, altitude) == pytest.approx(want, rel=1e-12, abs=1e-9)

@@ -10,11 +10,16 @@ from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate, excursion
+from sprayplan.field import Field
+from sprayplan.flight import Vehicle, flight_time
+from sprayplan.footprint import GroundFootprint
 from sprayplan.footprint import erode as erode_by
+from sprayplan.planners import spray
+from sprayplan.polyline import path_length
 from sprayplan.region import erode
 from sprayplan.sprinkler import Paraboloid
 
-from .conftest import fields_and_radii
+from .conftest import convex_polygons, fields_and_radii
 
 
 @given(fields_and_radii(max_lines=100))
@@ -144,3 +149,36 @@ def test_spray_is_the_default_method(rectangle):
 def test_unknown_completion_is_refused(rectangle):
     with pytest.raises(sprayplan.InputError, match="completion"):
         sprayplan.plan(rectangle, radius=3.0, completion="zigzag")
+
+
+@given(fields_and_radii(max_lines=30))
+def test_routes_timed_in_one_batch_take_the_time_of_the_built_route(case):
+    polygon, radius = case
+    field = Field.from_local(polygon)
+    regions = spray._regions(field, radius)
+    assume(len(regions.m1) >= 3 and len(regions.m2) >= 3)
+    angles = spray._unique_angles(spray._edge_angles(regions.m1))[:3]
+    plane = spray._plane(GroundFootprint.circle(radius), 0.0)
+    s, e = regions.m1[0], regions.m1[len(regions.m1) // 2]
+    vehicle = Vehicle()
+    for cost, length, choice in spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0):
+        points, _, _, _ = spray.build_ring_choice(regions, choice, s, e, spray.Levels(5.0), radius)
+        assert cost == pytest.approx(flight_time(points, vehicle, 5.0).total, rel=1e-9)
+        assert length == pytest.approx(path_length(points), rel=1e-9)
+
+
+@given(convex_polygons(min_vertices=12, max_vertices=60, min_size=40.0, max_size=300.0), st.floats(1.0, 4.0))
+def test_ranking_directions_loses_no_time(polygon, radius):
+    assume(erode(polygon, 2.5 * radius).area > 0)
+    ranked = sprayplan.plan(polygon, radius=radius)
+    exhaustive = plan_with_every_direction(polygon, radius)
+    assert evaluate(ranked).flight_time_s <= evaluate(exhaustive).flight_time_s * 1.02
+
+
+def plan_with_every_direction(polygon, radius):
+    kept = spray.EXACT_DIRECTIONS
+    spray.EXACT_DIRECTIONS = 10**9
+    try:
+        return sprayplan.plan(polygon, radius=radius)
+    finally:
+        spray.EXACT_DIRECTIONS = kept

@@ -78,3 +78,25 @@ def min_width_edge(ring: np.ndarray) -> tuple[int, float]:
     w = widths(ring)
     i = int(np.argmin(w))
     return i, float(w[i])
+
+
+def extents(ring: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least and greatest projection (m) of a convex counter-clockwise ``ring`` onto the
+    unit directions ``angles`` (rad), O(log n) each: the farthest vertex in a direction
+    ``a`` is where the edge directions pass ``a + pi / 2`` (a binary search over the
+    unwrapped edge angles), checked against its neighbours for rounding."""
+    ring = np.asarray(ring, float)
+    n = len(ring)
+    d = np.roll(ring, -1, axis=0) - ring
+    edge_angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    base = edge_angle[0]
+
+    def farthest(direction: np.ndarray) -> np.ndarray:
+        wanted = (direction + np.pi / 2.0 - base) % (2.0 * np.pi) + base
+        j = np.searchsorted(edge_angle, wanted, side="left") % n
+        unit = np.column_stack([np.cos(direction), np.sin(direction)])
+        around = (j[:, None] + np.arange(-1, 2)[None, :]) % n
+        return np.einsum("kmj,kj->km", ring[around], unit).max(axis=1)
+
+    angles = np.asarray(angles, float)
+    return -farthest(angles + np.pi), farthest(angles)

@@ -101,9 +101,20 @@ def _swept(run: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Footprint swept along one run. GEOS can return an invalid buffer for a line with a
     vertex in the middle of a straight stretch (seen on lawnmower turns), so such vertices
     are simplified away (1 nm tolerance) and, should the result still be invalid, the run
-    is swept segment by segment."""
+    is swept segment by segment. A closed (or all but closed) run, a headland ring, is swept
+    as two open halves: GEOS (3.14) can fill the inside of a closed line's buffer, wetting
+    an obstacle there."""
     if isinstance(run, LineString):
         run = shapely.simplify(run, 1e-9, preserve_topology=False)
+        coords = shapely.get_coordinates(run)
+        if len(coords) >= 4 and np.hypot(*(coords[-1] - coords[0])) <= 1e-6:
+            half = len(coords) // 2
+            return shapely.union_all(
+                [
+                    _swept(LineString(coords[: half + 1]), footprint),
+                    _swept(LineString(coords[half:]), footprint),
+                ]
+            )
     shape = sweep_by(run, footprint)
     if shape.is_valid:
         return shape

@@ -20,6 +20,9 @@ import numpy as np
 from .errors import InputError
 from .polyline import heading_changes, segment_lengths
 
+MOVING_M = 1e-9
+"""Segments shorter than this (m) are no move: they neither take time nor turn the vehicle."""
+
 
 @dataclass(frozen=True)
 class Vehicle:
@@ -88,7 +91,7 @@ def _timeline(points: np.ndarray, vehicle: Vehicle, altitudes: np.ndarray) -> tu
     steps = segment_lengths(points)
     n = len(steps)
     climbs = np.abs(np.diff(altitudes)) if len(altitudes) > 1 else np.empty(0)
-    moving = np.flatnonzero(steps > 1e-9)
+    moving = np.flatnonzero(steps > MOVING_M)
     horizontal = np.zeros(n)
     yaw = np.zeros(n)
     if len(moving):
@@ -103,9 +106,13 @@ def _timeline(points: np.ndarray, vehicle: Vehicle, altitudes: np.ndarray) -> tu
         runs = np.bincount(run_id, weights=lengths)
         start_of_run = np.concatenate([[0.0], np.cumsum(runs)])[run_id]
         through = np.cumsum(lengths) - start_of_run  # distance into the run at each segment's end
+        ends_run = np.concatenate([stop, [True]])
+        through[ends_run] = runs[run_id[ends_run]]  # exact ends: the square roots of the
+        # accelerating and braking times would magnify rounding
         run_length = runs[run_id]
         t_end = _trapezoid_position_time(through, run_length, vehicle.speed, vehicle.acceleration)
-        t_start = _trapezoid_position_time(through - lengths, run_length, vehicle.speed, vehicle.acceleration)
+        begun = np.where(np.concatenate([[True], stop]), 0.0, through - lengths)
+        t_start = _trapezoid_position_time(begun, run_length, vehicle.speed, vehicle.acceleration)
         horizontal[moving] = t_end - t_start
         yaw[moving[1:]] = np.where(stop, turns, 0.0) / vehicle.yaw_rate
     climb = climbs / vehicle.vertical_speed if len(climbs) else np.zeros(n)
@@ -139,3 +146,29 @@ def flight_time(
     return FlightTime(
         float(horizontal.sum()), float(yaw.sum()), float(climb.sum()) + ends / vehicle.vertical_speed
     )
+
+
+def flight_times(points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altitude: float) -> np.ndarray:
+    """:func:`flight_time` totals (s) of many polylines at one ``altitude`` (m) at once:
+    ``points`` ``(N, 2)`` holds them one after another, ``groups`` ``(N,)`` numbers each
+    point's polyline ``0, 1, ...`` in ascending order. The same model, segment for segment;
+    used to rank many candidate routes without building each one."""
+    points = np.asarray(points, float)
+    groups = np.asarray(groups)
+    count = int(groups[-1]) + 1 if len(groups) else 0
+    step = points[1:] - points[:-1]
+    same = groups[1:] == groups[:-1]
+    length = np.hypot(step[:, 0], step[:, 1])
+    moving = np.flatnonzero(same & (length > MOVING_M))
+    step, length, owner = step[moving], length[moving], groups[1:][moving]
+    a, b = step[:-1], step[1:]
+    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], np.einsum("ij,ij->i", a, b)))
+    joint = owner[1:] == owner[:-1]
+    stop = joint & (turn > vehicle.turn_threshold)
+    run = np.concatenate([[0], np.cumsum(stop | ~joint)])[: len(length)]
+    runs = np.bincount(run, weights=length)
+    run_owner = np.zeros(len(runs), int)
+    run_owner[run] = owner
+    horizontal = np.bincount(run_owner, trapezoid_time(runs, vehicle.speed, vehicle.acceleration), count)
+    yaw = np.bincount(owner[1:], np.where(stop, turn, 0.0), count) / vehicle.yaw_rate
+    return horizontal + yaw + 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed

@@ -78,28 +78,49 @@ class Ring:
     def best_waypoint(self, a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
         """Arc length and coordinates of the ring point ``x`` minimising ``|a x| + |x b|``:
         the cheapest place to touch the ring on the way from ``a`` to ``b``."""
-        p = self.vertices
-        d = np.roll(p, -1, axis=0) - p
-        length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-        normal = np.column_stack([-d[:, 1], d[:, 0]])
-        side_a = np.einsum("ij,ij->i", np.asarray(a, float) - p, normal)
-        side_b = np.einsum("ij,ij->i", np.asarray(b, float) - p, normal)
-        # reflect b across each edge's line when both points are on the same side
+        s, x = self.best_waypoints(np.reshape(a, (1, 2)), np.reshape(b, (1, 2)))
+        return float(s[0]), x[0]
+
+    def best_waypoints(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`best_waypoint` for many pairs ``a[k], b[k]`` ``(m, 2)`` at once: arc
+        lengths ``(m,)`` and points ``(m, 2)``. On each edge the best point is where the
+        straight line from ``a`` to ``b`` (or to ``b`` mirrored in the edge's line, when both
+        lie on one side) crosses it, clamped to the edge."""
+        p = self.vertices[None, :, :]
+        d = np.roll(self.vertices, -1, axis=0)[None, :, :] - p
+        a = np.asarray(a, float)[:, None, :]
+        b = np.asarray(b, float)[:, None, :]
+        length2 = np.maximum(np.einsum("...j,...j->...", d, d), 1e-300)
+        normal = np.stack([-d[..., 1], d[..., 0]], axis=-1)
+        side_a = np.einsum("...j,...j->...", a - p, normal)
+        side_b = np.einsum("...j,...j->...", b - p, normal)
         mirror = np.where(
-            (side_a * side_b > 0)[:, None],
-            np.asarray(b, float) - 2.0 * (side_b / length2)[:, None] * normal,
-            b,
+            (side_a * side_b > 0)[..., None], b - 2.0 * (side_b / length2)[..., None] * normal, b
         )
-        side_m = np.einsum("ij,ij->i", mirror - p, normal)
+        side_m = np.einsum("...j,...j->...", mirror - p, normal)
         denom = side_a - side_m
         with np.errstate(divide="ignore", invalid="ignore"):
             w = np.where(np.abs(denom) > 1e-300, side_a / denom, 0.0)
-        cross = np.asarray(a, float) + w[:, None] * (mirror - np.asarray(a, float))
-        t = np.clip(np.einsum("ij,ij->i", cross - p, d) / length2, 0.0, 1.0)
-        foot = p + t[:, None] * d
-        cost = np.linalg.norm(foot - a, axis=1) + np.linalg.norm(foot - b, axis=1)
-        edge = int(np.argmin(cost))
-        return float(self.cumulative[edge] + t[edge] * self.edge_lengths[edge]), foot[edge]
+        cross = a + w[..., None] * (mirror - a)
+        t = np.clip(np.einsum("...j,...j->...", cross - p, d) / length2, 0.0, 1.0)
+        foot = p + t[..., None] * d
+        cost = np.linalg.norm(foot - a, axis=-1) + np.linalg.norm(foot - b, axis=-1)
+        edge = np.argmin(cost, axis=1)
+        rows = np.arange(len(edge))
+        return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], foot[rows, edge]
+
+    def loops(self, s: np.ndarray, ccw: bool) -> np.ndarray:
+        """Once round the ring from each position ``s`` ``(m,)`` and back: ``(m, n + 2, 2)``,
+        the start point, every vertex in walk order, the start point again (a vertex at the
+        start repeats it; such zero-length steps are no move)."""
+        n = len(self.vertices)
+        s = np.asarray(s, float) % self.perimeter
+        edge = np.minimum(np.searchsorted(self.cumulative, s, side="right") - 1, n - 1)
+        t = (s - self.cumulative[edge]) / np.maximum(self.edge_lengths[edge], 1e-300)
+        start = self.vertices[edge] + t[:, None] * (self.vertices[(edge + 1) % n] - self.vertices[edge])
+        step = np.arange(1, n + 1) if ccw else -np.arange(n)
+        order = (edge[:, None] + step[None, :]) % n
+        return np.concatenate([start[:, None], self.vertices[order], start[:, None]], axis=1)
 
     def nearest(self, point: np.ndarray) -> tuple[float, np.ndarray]:
         """Arc length and coordinates of the ring point nearest ``point``."""

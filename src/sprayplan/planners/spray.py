@@ -45,11 +45,12 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
+from ..calipers import extents
 from ..errors import FootprintTooLargeError, InputError
 from ..field import Field
-from ..flight import flight_time
+from ..flight import Vehicle, flight_time, flight_times
 from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, path_length
+from ..polyline import PathBuilder, path_length, polyline_lengths
 from ..region import convex_ring, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, covering_segments, even_offsets, frontier_body, spaced_offsets
@@ -60,6 +61,9 @@ from .paper import shortest_frontier_route
 
 COMPLETIONS = ("ring", "dry-walk")
 UNIFORM_ELLIPSE_ANGLES = 24  # candidate headings for an elliptical footprint, plus the field's edges
+EXACT_DIRECTIONS = 12
+"""Line directions whose routes are all built and timed; the others are ranked out by
+:func:`line_direction_estimates` (the fastest few directions by it hold the fastest route)."""
 TIME_TOLERANCE = 0.01
 """Routes within 1 % of the fastest count as equally fast (the flight model is not more exact
 than that) and the shortest of them is flown: it also sprays and carries less."""
@@ -210,42 +214,134 @@ def _fly_lines(path: PathBuilder, lines: list[Pass]) -> None:
         path.extend(line.exit, spray=True)
 
 
+def _ring_route(
+    ring: Ring, lines: list[Pass], ring_first: bool, ccw: bool, s_x: float, s, e, detours, levels
+):
+    """One ring-and-lines route: ``(points, spray, altitudes)`` in the plane."""
+    path = PathBuilder(s)
+    if ring_first:
+        _fly_ring(path, ring, s_x, ccw, detours, levels)
+        _fly_lines(path, lines)
+    else:
+        _fly_lines(path, lines)
+        _fly_ring(path, ring, s_x, ccw, detours, levels)
+    path.extend(e, spray=False)
+    return path.build_profile()
+
+
+def _details(lines: int, angle: float | None, spacing: float | None, ring_first: bool) -> dict:
+    details = {"lines": lines, "direction": angle, "ring_first": ring_first}
+    return details if spacing is None else dict(details, spacing=spacing)
+
+
 def ring_routes(regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float):
     """Every ring-and-lines route: ``(points, spray, altitudes, details)`` in the plane."""
     ring = regions.ring
     if len(regions.m2) == 0:
         s_x, _ = ring.best_waypoint(s, e)
         for ccw in (True, False):
-            path = PathBuilder(s)
-            _fly_ring(path, ring, s_x, ccw, detours, levels)
-            path.extend(e, spray=False)
-            yield (*path.build_profile(), {"lines": 0, "direction": None, "ring_first": True})
+            yield (
+                *_ring_route(ring, [], True, ccw, s_x, s, e, detours, levels),
+                _details(0, None, None, True),
+            )
         return
     for angle in angles:
         lo, hi, spacing = interior_lines(regions.m2, angle, radius)
         for reverse, first_forward in sweep_variants():
             lines = passes(lo, hi, reverse, first_forward)
             for ring_first in (True, False):
-                if ring_first:
-                    s_x, _ = ring.best_waypoint(s, lines[0].entry)
-                else:
-                    s_x, _ = ring.best_waypoint(lines[-1].exit, e)
+                a, b = (s, lines[0].entry) if ring_first else (lines[-1].exit, e)
+                s_x, _ = ring.best_waypoint(a, b)
                 for ccw in (True, False):
-                    path = PathBuilder(s)
-                    if ring_first:
-                        _fly_ring(path, ring, s_x, ccw, detours, levels)
-                        _fly_lines(path, lines)
-                    else:
-                        _fly_lines(path, lines)
-                        _fly_ring(path, ring, s_x, ccw, detours, levels)
-                    path.extend(e, spray=False)
-                    details = {
-                        "lines": len(lines),
-                        "direction": angle,
-                        "spacing": spacing,
-                        "ring_first": ring_first,
-                    }
-                    yield (*path.build_profile(), details)
+                    route = _ring_route(ring, lines, ring_first, ccw, s_x, s, e, detours, levels)
+                    yield (*route, _details(len(lines), angle, spacing, ring_first))
+
+
+def line_direction_estimates(
+    m2: np.ndarray, angles: np.ndarray, radius: float, vehicle: Vehicle
+) -> np.ndarray:
+    """Closed-form estimate (s) of flying the interior lines over ``M''`` in each direction
+    ``angles`` (rad): ``L`` lines spread over the width ``w`` across the direction (the
+    fewest at spacing ``<= 2 r``), their total length about ``area / (w / L)``, each line a
+    run from rest to rest, each join a short run between two stops with a half turn of yaw."""
+    low, high = extents(m2, np.asarray(angles, float) + math.pi / 2.0)
+    width = np.maximum(high - low, 1e-12)
+    lines = np.maximum(1, np.ceil(width / (2.0 * radius) - 1e-9))
+    spacing = width / lines
+    area = abs(_shoelace(m2))
+    along = area / spacing / vehicle.speed + lines * vehicle.speed / vehicle.acceleration
+    joins = (lines - 1) * (2.0 * np.sqrt(spacing / vehicle.acceleration) + math.pi / vehicle.yaw_rate)
+    return along + joins
+
+
+def promising_directions(m2: np.ndarray, angles: list[float], radius: float, vehicle: Vehicle) -> list[float]:
+    """The :data:`EXACT_DIRECTIONS` line directions (rad) of lowest estimated time, in
+    their given order."""
+    if len(angles) <= EXACT_DIRECTIONS:
+        return angles
+    estimate = line_direction_estimates(m2, np.asarray(angles), radius, vehicle)
+    keep = np.sort(np.argsort(estimate, kind="stable")[:EXACT_DIRECTIONS])
+    return [angles[k] for k in keep]
+
+
+def _shoelace(ring: np.ndarray) -> float:
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * float(x @ np.roll(y, -1) - np.roll(x, -1) @ y)
+
+
+@dataclass(frozen=True)
+class RingChoice:
+    """What rebuilds a timed ring-and-lines route: its line direction (rad, in the plane),
+    sweep variant, whether the ring comes first, its direction and entry (arc length)."""
+
+    angle: float
+    reverse: bool
+    first_forward: bool
+    ring_first: bool
+    ccw: bool
+    s_x: float
+
+
+def timed_ring_routes(regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float):
+    """Every ring-and-lines route over ``angles`` timed at once, without building them:
+    ``[(flight time s, length m, RingChoice)]``; the routes are those of
+    :func:`ring_routes` without corner passes, their times :func:`flight_time`'s."""
+    ring = regions.ring
+    blocks, choices = [], []
+    for angle in angles:
+        lo, hi, _ = interior_lines(regions.m2, angle, plane.radius)
+        variants, pairs = [], []
+        for reverse, first_forward in sweep_variants():
+            order = np.arange(len(lo))[::-1] if reverse else np.arange(len(lo))
+            forward = (np.arange(len(lo)) % 2 == 0) == first_forward
+            entry = np.where(forward[:, None], lo[order], hi[order])
+            exit_ = np.where(forward[:, None], hi[order], lo[order])
+            variants.append(((reverse, first_forward), np.stack([entry, exit_], axis=1).reshape(-1, 2)))
+            pairs += [(s, entry[0]), (exit_[-1], e)]
+        s_x, _ = ring.best_waypoints(np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs]))
+        loops = {ccw: ring.loops(s_x, ccw) for ccw in (True, False)}
+        for k, ((reverse, first_forward), sequence) in enumerate(variants):
+            for ring_first in (True, False):
+                pair = 2 * k + (0 if ring_first else 1)
+                entry_s = float(s_x[pair])
+                for ccw in (True, False):
+                    loop = loops[ccw][pair]
+                    middle = (loop, sequence) if ring_first else (sequence, loop)
+                    blocks.append(np.concatenate([np.reshape(s, (1, 2)), *middle, np.reshape(e, (1, 2))]))
+                    choices.append(RingChoice(angle, reverse, first_forward, ring_first, ccw, entry_s))
+    points = apply_points(plane.from_plane, np.concatenate(blocks))
+    groups = np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
+    times = flight_times(points, groups, vehicle, altitude)
+    lengths = polyline_lengths(points, groups)
+    return list(zip(times.tolist(), lengths.tolist(), choices, strict=True))
+
+
+def build_ring_choice(regions: Regions, choice: RingChoice, s, e, levels: Levels, radius: float):
+    """The route of a :class:`RingChoice`: ``(points, spray, altitudes, details)`` in the plane."""
+    lo, hi, spacing = interior_lines(regions.m2, choice.angle, radius)
+    lines = passes(lo, hi, choice.reverse, choice.first_forward)
+    route = _ring_route(regions.ring, lines, choice.ring_first, choice.ccw, choice.s_x, s, e, {}, levels)
+    return (*route, _details(len(lines), choice.angle, spacing, choice.ring_first))
 
 
 def dry_walk_routes(regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float):
@@ -428,17 +524,21 @@ def plan_spray(request: PlanRequest) -> Route:
             corner_radius = plane.radius * math.sqrt(corner_altitude / request.altitude)
             area_scale = abs(np.linalg.det(plane.from_plane))
             detours = corner_detours(regions, plane.radius, corner_radius, min_area / area_scale)
-        for points, spray, altitudes, details in routes(regions, angles, s, e, detours, levels, plane.radius):
-            real = apply_points(plane.from_plane, points)
-            cost = flight_time(
-                real,
-                request.vehicle,
-                request.altitude,
-                np.where(np.isnan(altitudes), request.altitude, altitudes),
-            ).total
-            candidates.append(
-                (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
-            )
+        if completion == "ring" and not detours and len(regions.m2):
+            chosen = promising_directions(regions.m2, angles, plane.radius, request.vehicle)
+            timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
+            for cost, length, choice in timed:
+                candidates.append((cost, length, (regions, choice, s, e, plane)))
+        else:
+            for points, spray, altitudes, details in routes(
+                regions, angles, s, e, detours, levels, plane.radius
+            ):
+                real = apply_points(plane.from_plane, points)
+                nominal = np.where(np.isnan(altitudes), request.altitude, altitudes)
+                cost = flight_time(real, request.vehicle, request.altitude, nominal).total
+                candidates.append(
+                    (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
+                )
         if completion == "ring" and plane.heading is None and not detours:
             # the paper's own route structure bounds the length: never fly further than it
             points, spray = shortest_frontier_route(regions.m1, plane.radius, s, e)
@@ -449,7 +549,12 @@ def plan_spray(request: PlanRequest) -> Route:
             candidates = [c for c in candidates if c[1] <= bound * (1.0 + 1e-12)] + [(cost, bound, payload)]
     fastest = min(c[0] for c in candidates)
     near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
-    real, spray, altitudes, details, plane, corners = min(near, key=lambda c: (c[1], c[0]))[2]
+    payload = min(near, key=lambda c: (c[1], c[0]))[2]
+    if isinstance(payload[1], RingChoice):
+        regions, choice, s, e, plane = payload
+        points, spray, altitudes, details = build_ring_choice(regions, choice, s, e, levels, plane.radius)
+        payload = (apply_points(plane.from_plane, points), spray, altitudes, details, plane, 0)
+    real, spray, altitudes, details, plane, corners = payload
     if not request.start_is_default:
         real[0] = request.start  # exact despite the round trip through the plane
     if not request.end_is_default:
