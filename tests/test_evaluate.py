@@ -183,3 +183,29 @@ def test_many_flight_times_at_once_equal_one_by_one(many, altitude):
     groups = np.repeat(np.arange(len(many)), [len(p) for p in many])
     want = [flight_time(np.array(p, float), v, altitude).total for p in many]
     assert flight_times(points, groups, v, altitude) == pytest.approx(want, rel=1e-12, abs=1e-9)
+
+
+def test_overlay_of_a_buffer_nearly_touching_the_field_is_right():
+    # found by the property run (torres on a small triangle): GEOS returned an empty
+    # intersection of this footprint's clockwise-shelled buffer and the field
+    field = Polygon(
+        [
+            (490.16632612674476, -2.250028012743375),
+            (491.5807038496583, 2.7513349294884453),
+            (493.75121802817563, 0.5075452958915109),
+        ]
+    )
+    path = np.array(
+        [
+            [491.5132292909859, -0.26150483312951456],
+            [490.8927798882933, -2.455468015584376],
+            [492.30715761120683, 2.5458949266474438],
+            [493.26351996537244, 1.5572462656628743],
+            [492.47233909698906, -1.240438264877183],
+            [491.5132292909859, -0.26150483312951456],
+        ]
+    )
+    figures = evaluate_path(path, np.array([False, True, True, True, False]), field, 0.754944145242108)
+    assert figures.coverage_field == pytest.approx(1.0, abs=1e-9)
+    wet = figures.sprayed_area_m2
+    assert figures.off_target_area_m2 == pytest.approx(wet - field.area, rel=1e-9)

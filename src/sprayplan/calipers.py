@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .polyline import cyclic_next
+
 
 def edge_heights(ring: np.ndarray, edge: int, vertices: np.ndarray | int) -> np.ndarray:
     """Distance (m) of ``vertices`` (indices) inside the supporting line of ``edge``."""
@@ -32,7 +34,7 @@ def edge_antipodes(ring: np.ndarray) -> np.ndarray:
     n = len(ring)
     if n < 3:
         raise ValueError("rotating calipers need a polygon with at least 3 vertices")
-    d = np.roll(ring, -1, axis=0) - ring
+    d = cyclic_next(ring) - ring
     angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     angle = angle - angle[0]
     turns = np.concatenate([angle, angle + 2.0 * np.pi, [angle[0] + 4.0 * np.pi]])
@@ -87,7 +89,7 @@ def extents(ring: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarra
     unwrapped edge angles), checked against its neighbours for rounding."""
     ring = np.asarray(ring, float)
     n = len(ring)
-    d = np.roll(ring, -1, axis=0) - ring
+    d = cyclic_next(ring) - ring
     edge_angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     base = edge_angle[0]
 

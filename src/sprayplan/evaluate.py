@@ -40,7 +40,10 @@ OVERLAY_GRID_M = 1e-6
 
 def robust(operation, a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:
     """``operation(a, b)`` (a shapely set operation), retried on a 1 µm grid when GEOS
-    raises a topology exception on nearly coincident vertices."""
+    raises a topology exception on nearly coincident vertices. Shells are made
+    counter-clockwise first: GEOS 3.14 has been seen to return a wrong overlay, silently,
+    for a buffer's clockwise shell nearly touching the other polygon's vertices."""
+    a, b = shapely.orient_polygons(a), shapely.orient_polygons(b)
     try:
         return operation(a, b)
     except shapely.errors.GEOSException:

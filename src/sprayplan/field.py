@@ -20,6 +20,7 @@ from shapely.geometry.base import BaseGeometry
 
 from .errors import FieldError
 from .geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu
+from .polyline import cyclic_next, cyclic_previous
 
 MIN_FIELD_AREA_M2 = 1.0
 """Smallest field a spraying drone is planned for; anything smaller is a drawing mistake."""
@@ -43,7 +44,7 @@ def _ring_array(coords: object, what: str) -> np.ndarray:
 
 def _drop_repeats(ring: np.ndarray) -> np.ndarray:
     scale = max(float(np.ptp(ring, axis=0).max()), 1.0)
-    keep = np.linalg.norm(ring - np.roll(ring, 1, axis=0), axis=1) > 1e-9 * scale
+    keep = np.linalg.norm(ring - cyclic_previous(ring), axis=1) > 1e-9 * scale
     if len(ring) and not keep.any():
         return ring[:1]
     return ring[keep]
@@ -51,14 +52,14 @@ def _drop_repeats(ring: np.ndarray) -> np.ndarray:
 
 def _signed_area(ring: np.ndarray) -> float:
     x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    return 0.5 * float(np.dot(x, cyclic_next(y)) - np.dot(cyclic_next(x), y))
 
 
 def _turn_offsets(ring: np.ndarray) -> np.ndarray:
     """Distance (m) of each vertex from the chord of its neighbours; > 0 means a reflex turn
     in a counter-clockwise ring."""
-    prev = np.roll(ring, 1, axis=0)
-    nxt = np.roll(ring, -1, axis=0)
+    prev = cyclic_previous(ring)
+    nxt = cyclic_next(ring)
     chord = nxt - prev
     rel = ring - prev
     length = np.maximum(np.linalg.norm(chord, axis=1), 1e-300)
@@ -306,7 +307,7 @@ class Field:
         ring = np.asarray(exterior.coords)[:-1]
         if exterior.is_ccw:
             return ring
-        return np.roll(ring[::-1], 1, axis=0)
+        return cyclic_previous(ring[::-1])
 
     def to_geodetic(self, xy: np.ndarray) -> np.ndarray:
         """Local ENU metres ``(n, 2)`` to ``(lat, lon)`` degrees ``(n, 2)``."""

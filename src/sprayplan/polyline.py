@@ -37,6 +37,17 @@ def drop_zero_segments(
     return points[idx], flags, altitudes[idx]
 
 
+def cyclic_next(values: np.ndarray) -> np.ndarray:
+    """Each element's successor round a cyclic sequence (``np.roll(values, -1, axis=0)``,
+    without its overhead: this sits in the planners' hot loops)."""
+    return np.concatenate((values[1:], values[:1]))
+
+
+def cyclic_previous(values: np.ndarray) -> np.ndarray:
+    """Each element's predecessor round a cyclic sequence (``np.roll(values, 1, axis=0)``)."""
+    return np.concatenate((values[-1:], values[:-1]))
+
+
 def segment_lengths(points: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.diff(np.asarray(points, float), axis=0), axis=1)
 

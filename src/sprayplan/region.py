@@ -17,6 +17,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .field import polygons_of
+from .polyline import cyclic_next, cyclic_previous
 
 QUAD_SEGS = 16
 """Segments per quarter circle in every buffer, so that areas compare like with like."""
@@ -46,13 +47,13 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     """
     ring = np.asarray(ring, float)
     n = len(ring)
-    d = np.roll(ring, -1, axis=0) - ring
+    d = cyclic_next(ring) - ring
     d /= np.hypot(d[:, 0], d[:, 1])[:, None]
     normal = np.column_stack([-d[:, 1], d[:, 0]])
     level = np.einsum("ij,ij->i", normal, ring)  # edge line i at offset t: normal_i . x = level_i + t
     index = np.arange(n)
     start0, start1 = _meets(normal, level, (index - 1) % n, index)
-    end0, end1 = np.roll(start0, -1, axis=0), np.roll(start1, -1, axis=0)  # edge i ends where i + 1 starts
+    end0, end1 = cyclic_next(start0), cyclic_next(start1)  # edge i ends where i + 1 starts
     length0 = np.einsum("ij,ij->i", end0 - start0, d)
     rate = np.einsum("ij,ij->i", end1 - start1, d)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -207,5 +208,5 @@ def convex_ring(polygon: BaseGeometry) -> np.ndarray:
             return np.asarray(shapely.get_coordinates(polygon)).reshape(-1, 2)[:2]
     ring = np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1]
     scale = max(float(np.ptp(ring, axis=0).max()), 1.0) if len(ring) else 1.0
-    keep = np.linalg.norm(ring - np.roll(ring, 1, axis=0), axis=1) > 1e-9 * scale
+    keep = np.linalg.norm(ring - cyclic_previous(ring), axis=1) > 1e-9 * scale
     return ring[keep]

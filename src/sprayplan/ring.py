@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .polyline import cyclic_next
+
 _EPS = 1e-9
 
 
@@ -19,7 +21,7 @@ class Ring:
 
     def __init__(self, vertices: np.ndarray) -> None:
         self.vertices = np.asarray(vertices, float)
-        edges = np.roll(self.vertices, -1, axis=0) - self.vertices
+        edges = cyclic_next(self.vertices) - self.vertices
         self.edge_lengths = np.hypot(edges[:, 0], edges[:, 1])
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.edge_lengths)])
 
@@ -87,7 +89,7 @@ class Ring:
         straight line from ``a`` to ``b`` (or to ``b`` mirrored in the edge's line, when both
         lie on one side) crosses it, clamped to the edge."""
         p = self.vertices[None, :, :]
-        d = np.roll(self.vertices, -1, axis=0)[None, :, :] - p
+        d = cyclic_next(self.vertices)[None, :, :] - p
         a = np.asarray(a, float)[:, None, :]
         b = np.asarray(b, float)[:, None, :]
         length2 = np.maximum(np.einsum("...j,...j->...", d, d), 1e-300)
@@ -125,7 +127,7 @@ class Ring:
     def nearest(self, point: np.ndarray) -> tuple[float, np.ndarray]:
         """Arc length and coordinates of the ring point nearest ``point``."""
         a = self.vertices
-        d = np.roll(a, -1, axis=0) - a
+        d = cyclic_next(a) - a
         denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
         t = np.clip(np.einsum("ij,ij->i", np.asarray(point, float) - a, d) / denom, 0.0, 1.0)
         foot = a + t[:, None] * d

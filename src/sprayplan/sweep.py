@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .polyline import cyclic_next
+
 
 @dataclass(frozen=True)
 class SweepFrame:
@@ -70,7 +72,7 @@ def chords(ring: np.ndarray, frame: SweepFrame, offsets: np.ndarray) -> Chords:
     offsets = np.asarray(offsets, float)
     uv = frame.to_frame(ring)
     a = uv
-    b = np.roll(uv, -1, axis=0)
+    b = cyclic_next(uv)
     dv = b[:, 1] - a[:, 1]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (offsets[:, None] - a[None, :, 1]) / dv[None, :]
@@ -253,7 +255,7 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
 
     ring = np.asarray(ring, float)
     n = len(ring)
-    following = np.roll(ring, -1, axis=0)
+    following = cyclic_next(ring)
     direction = following - ring
     direction /= np.hypot(direction[:, 0], direction[:, 1])[:, None]
     normal = np.column_stack([-direction[:, 1], direction[:, 0]])
@@ -280,8 +282,8 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     lo_s = cumulative[lo_seg] + np.hypot(*(lo_point - ring[lo_seg]).T)
     chord = np.hypot(*(hi_point - lo_point).T)
     more = k < counts[edge] - 1  # a join follows this line
-    up = np.where(more, (np.roll(hi_s, -1) - hi_s) % perimeter, 0.0)  # along the high-u chain
-    down = np.where(more, (lo_s - np.roll(lo_s, -1)) % perimeter, 0.0)
+    up = np.where(more, (cyclic_next(hi_s) - hi_s) % perimeter, 0.0)  # along the high-u chain
+    down = np.where(more, (lo_s - cyclic_next(lo_s)) % perimeter, 0.0)
     first, last = starts[swept], starts[swept] + counts[swept] - 1
     chords = np.bincount(edge, chord, minlength=n)[swept]
     exact = np.minimum.reduceat(chord, first) > 1e-6

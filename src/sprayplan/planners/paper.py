@@ -22,7 +22,7 @@ import numpy as np
 
 from ..calipers import edge_antipodes, edge_heights
 from ..flight import turn_cost
-from ..polyline import PathBuilder, dedupe
+from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe
 from ..region import convex_ring
 from ..ring import Ring
 from ..sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets
@@ -88,8 +88,8 @@ class _Candidates:
 def _candidates(ring: Ring, sweeps) -> _Candidates:
     n = len(ring.vertices)
     vertices = ring.vertices
-    before = vertices - np.roll(vertices, 1, axis=0)
-    after = np.roll(vertices, -1, axis=0) - vertices
+    before = vertices - cyclic_previous(vertices)
+    after = cyclic_next(vertices) - vertices
     exterior = _turn(before, after)
     tol = 1e-9 * max(ring.perimeter, 1.0)
     rows = np.arange(len(sweeps.edge))

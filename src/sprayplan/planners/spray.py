@@ -50,7 +50,7 @@ from ..errors import FootprintTooLargeError, InputError
 from ..field import Field
 from ..flight import Vehicle, flight_time, flight_times
 from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, path_length, polyline_lengths
+from ..polyline import PathBuilder, cyclic_next, path_length, polyline_lengths
 from ..region import convex_ring, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, covering_segments, even_offsets, frontier_body, spaced_offsets
@@ -103,7 +103,7 @@ def _regions(field: Polygon | Field, radius: float) -> Regions:
 def _edge_angles(ring: np.ndarray) -> list[float]:
     if len(ring) < 3:
         return []
-    d = np.roll(ring, -1, axis=0) - ring
+    d = cyclic_next(ring) - ring
     return [float(a) for a in np.arctan2(d[:, 1], d[:, 0]) % math.pi]
 
 
@@ -286,7 +286,7 @@ def promising_directions(m2: np.ndarray, angles: list[float], radius: float, veh
 
 def _shoelace(ring: np.ndarray) -> float:
     x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(x @ np.roll(y, -1) - np.roll(x, -1) @ y)
+    return 0.5 * float(x @ cyclic_next(y) - cyclic_next(x) @ y)
 
 
 @dataclass(frozen=True)
