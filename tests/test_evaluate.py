@@ -10,6 +10,7 @@ from shapely.geometry import Polygon
 
 from sprayplan.evaluate import evaluate_path, excursion, sprayed_region
 from sprayplan.flight import Vehicle, flight_time, flight_times, segment_times, trapezoid_time
+from sprayplan.polyline import path_length
 
 FIELD = Polygon([(0, 0), (40, 0), (40, 20), (0, 20)])
 
@@ -181,8 +182,11 @@ def test_many_flight_times_at_once_equal_one_by_one(many, altitude):
     v = Vehicle(speed=3.0, acceleration=0.7)
     points = np.concatenate([np.array(p, float) for p in many])
     groups = np.repeat(np.arange(len(many)), [len(p) for p in many])
-    want = [flight_time(np.array(p, float), v, altitude).total for p in many]
-    assert flight_times(points, groups, v, altitude) == pytest.approx(want, rel=1e-12, abs=1e-9)
+    times, lengths = flight_times(points, groups, v, altitude)
+    assert times == pytest.approx(
+        [flight_time(np.array(p), v, altitude).total for p in many], rel=1e-12, abs=1e-9
+    )
+    assert lengths == pytest.approx([path_length(np.array(p)) for p in many], rel=1e-12, abs=1e-12)
 
 
 def test_overlay_of_a_buffer_nearly_touching_the_field_is_right():

@@ -176,9 +176,9 @@ def test_ranking_directions_loses_no_time(polygon, radius):
 
 
 def plan_with_every_direction(polygon, radius):
-    kept = spray.EXACT_DIRECTIONS
-    spray.EXACT_DIRECTIONS = 10**9
+    kept = spray.EXACT_DIRECTIONS, spray.EXACT_POINTS
+    spray.EXACT_DIRECTIONS = spray.EXACT_POINTS = 10**9
     try:
         return sprayplan.plan(polygon, radius=radius)
     finally:
-        spray.EXACT_DIRECTIONS = kept
+        spray.EXACT_DIRECTIONS, spray.EXACT_POINTS = kept

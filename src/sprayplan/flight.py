@@ -148,11 +148,13 @@ def flight_time(
     )
 
 
-def flight_times(points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altitude: float) -> np.ndarray:
-    """:func:`flight_time` totals (s) of many polylines at one ``altitude`` (m) at once:
-    ``points`` ``(N, 2)`` holds them one after another, ``groups`` ``(N,)`` numbers each
-    point's polyline ``0, 1, ...`` in ascending order. The same model, segment for segment;
-    used to rank many candidate routes without building each one."""
+def flight_times(
+    points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altitude: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`flight_time` totals (s) and lengths (m) of many polylines at one ``altitude``
+    (m) at once: ``points`` ``(N, 2)`` holds them one after another, ``groups`` ``(N,)``
+    numbers each point's polyline ``0, 1, ...`` in ascending order. The same model, segment
+    for segment; used to rank many candidate routes without building each one."""
     points = np.asarray(points, float)
     groups = np.asarray(groups)
     count = int(groups[-1]) + 1 if len(groups) else 0
@@ -162,7 +164,7 @@ def flight_times(points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altit
     moving = np.flatnonzero(same & (length > MOVING_M))
     step, length, owner = step[moving], length[moving], groups[1:][moving]
     a, b = step[:-1], step[1:]
-    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], np.einsum("ij,ij->i", a, b)))
+    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]))
     joint = owner[1:] == owner[:-1]
     stop = joint & (turn > vehicle.turn_threshold)
     run = np.concatenate([[0], np.cumsum(stop | ~joint)])[: len(length)]
@@ -171,4 +173,5 @@ def flight_times(points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altit
     run_owner[run] = owner
     horizontal = np.bincount(run_owner, trapezoid_time(runs, vehicle.speed, vehicle.acceleration), count)
     yaw = np.bincount(owner[1:], np.where(stop, turn, 0.0), count) / vehicle.yaw_rate
-    return horizontal + yaw + 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed
+    vertical = 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed
+    return horizontal + yaw + vertical, np.bincount(owner, length, count)

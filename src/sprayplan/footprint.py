@@ -77,8 +77,13 @@ def apply(matrix: np.ndarray, geometry: BaseGeometry) -> BaseGeometry:
 
 
 def apply_points(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Apply a linear map to points ``(n, 2)``."""
-    return np.asarray(points, float) @ matrix.T
+    """Apply a linear map to points ``(n, 2)`` (a copy; written out, since numpy's matmul
+    with an inner dimension of 2 is slow on long arrays)."""
+    points = np.asarray(points, float)
+    if np.array_equal(matrix, np.eye(2)):
+        return points.copy()
+    x, y = points[:, 0], points[:, 1]
+    return np.column_stack([matrix[0, 0] * x + matrix[0, 1] * y, matrix[1, 0] * x + matrix[1, 1] * y])
 
 
 def sweep(geometry: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:

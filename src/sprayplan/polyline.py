@@ -57,15 +57,6 @@ def path_length(points: np.ndarray) -> float:
     return float(segment_lengths(points).sum())
 
 
-def polyline_lengths(points: np.ndarray, groups: np.ndarray) -> np.ndarray:
-    """Lengths (m) of polylines stored one after another: ``groups`` numbers each point's
-    polyline ``0, 1, ...`` in ascending order."""
-    groups = np.asarray(groups)
-    step = np.linalg.norm(np.diff(np.asarray(points, float), axis=0), axis=1)
-    same = groups[1:] == groups[:-1]
-    return np.bincount(groups[1:][same], step[same], int(groups[-1]) + 1 if len(groups) else 0)
-
-
 def heading_changes(points: np.ndarray) -> np.ndarray:
     """Absolute heading change (rad, in [0, pi]) at each interior vertex, ignoring
     zero-length segments."""

@@ -50,7 +50,7 @@ from ..errors import FootprintTooLargeError, InputError
 from ..field import Field
 from ..flight import Vehicle, flight_time, flight_times
 from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, cyclic_next, path_length, polyline_lengths
+from ..polyline import PathBuilder, cyclic_next, path_length
 from ..region import convex_ring, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, covering_segments, even_offsets, frontier_body, spaced_offsets
@@ -62,8 +62,12 @@ from .paper import shortest_frontier_route
 COMPLETIONS = ("ring", "dry-walk")
 UNIFORM_ELLIPSE_ANGLES = 24  # candidate headings for an elliptical footprint, plus the field's edges
 EXACT_DIRECTIONS = 12
-"""Line directions whose routes are all built and timed; the others are ranked out by
-:func:`line_direction_estimates` (the fastest few directions by it hold the fastest route)."""
+EXACT_POINTS = 60_000
+"""Line directions whose routes are all built and timed: at most ``EXACT_DIRECTIONS``, and
+no more than keep the batch of routes (sixteen per direction, each as long as the ring and
+the lines) within ``EXACT_POINTS`` points, at least two; the others are ranked out by
+:func:`line_direction_estimates`. On a ring of many short edges the directions differ little,
+so few need timing."""
 TIME_TOLERANCE = 0.01
 """Routes within 1 % of the fastest count as equally fast (the flight model is not more exact
 than that) and the shortest of them is flown: it also sprays and carries less."""
@@ -274,13 +278,17 @@ def line_direction_estimates(
     return along + joins
 
 
-def promising_directions(m2: np.ndarray, angles: list[float], radius: float, vehicle: Vehicle) -> list[float]:
-    """The :data:`EXACT_DIRECTIONS` line directions (rad) of lowest estimated time, in
-    their given order."""
-    if len(angles) <= EXACT_DIRECTIONS:
+def promising_directions(
+    m2: np.ndarray, ring_vertices: int, angles: list[float], radius: float, vehicle: Vehicle
+) -> list[float]:
+    """The line directions (rad) of lowest estimated time worth timing exactly (see
+    :data:`EXACT_POINTS`), in their given order."""
+    route_points = 16 * (ring_vertices + 4 + 2 * math.ceil(float(np.ptp(m2, axis=0).max()) / radius))
+    count = max(2, min(EXACT_DIRECTIONS, EXACT_POINTS // route_points))
+    if len(angles) <= count:
         return angles
     estimate = line_direction_estimates(m2, np.asarray(angles), radius, vehicle)
-    keep = np.sort(np.argsort(estimate, kind="stable")[:EXACT_DIRECTIONS])
+    keep = np.sort(np.argsort(estimate, kind="stable")[:count])
     return [angles[k] for k in keep]
 
 
@@ -305,34 +313,43 @@ class RingChoice:
 def timed_ring_routes(regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float):
     """Every ring-and-lines route over ``angles`` timed at once, without building them:
     ``[(flight time s, length m, RingChoice)]``; the routes are those of
-    :func:`ring_routes` without corner passes, their times :func:`flight_time`'s."""
+    :func:`ring_routes` without corner passes, their times :func:`flight_time`'s.
+
+    Per direction the sixteen routes (four ways through the lines, ring first or last, two
+    ring directions) have the same number of points, so they are laid out as one array."""
     ring = regions.ring
+    start, end = np.reshape(s, (1, 1, 2)), np.reshape(e, (1, 1, 2))
     blocks, choices = [], []
     for angle in angles:
         lo, hi, _ = interior_lines(regions.m2, angle, plane.radius)
-        variants, pairs = [], []
-        for reverse, first_forward in sweep_variants():
+        variants = list(sweep_variants())
+        sequences = []
+        for reverse, first_forward in variants:
             order = np.arange(len(lo))[::-1] if reverse else np.arange(len(lo))
-            forward = (np.arange(len(lo)) % 2 == 0) == first_forward
-            entry = np.where(forward[:, None], lo[order], hi[order])
-            exit_ = np.where(forward[:, None], hi[order], lo[order])
-            variants.append(((reverse, first_forward), np.stack([entry, exit_], axis=1).reshape(-1, 2)))
-            pairs += [(s, entry[0]), (exit_[-1], e)]
-        s_x, _ = ring.best_waypoints(np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs]))
-        loops = {ccw: ring.loops(s_x, ccw) for ccw in (True, False)}
-        for k, ((reverse, first_forward), sequence) in enumerate(variants):
-            for ring_first in (True, False):
-                pair = 2 * k + (0 if ring_first else 1)
-                entry_s = float(s_x[pair])
-                for ccw in (True, False):
-                    loop = loops[ccw][pair]
-                    middle = (loop, sequence) if ring_first else (sequence, loop)
-                    blocks.append(np.concatenate([np.reshape(s, (1, 2)), *middle, np.reshape(e, (1, 2))]))
+            forward = ((np.arange(len(lo)) % 2 == 0) == first_forward)[:, None]
+            entry, exit_ = np.where(forward, lo[order], hi[order]), np.where(forward, hi[order], lo[order])
+            sequences.append(np.stack([entry, exit_], axis=1).reshape(-1, 2))
+        sequences = np.array(sequences)  # (4, 2 L, 2)
+        # where the ring is entered: on the way from the start to the first line (ring first)
+        # or from the last line to the end (ring last), per variant
+        froms = np.stack([np.broadcast_to(s, (4, 2)), sequences[:, -1]], axis=1).reshape(-1, 2)
+        tos = np.stack([sequences[:, 0], np.broadcast_to(e, (4, 2))], axis=1).reshape(-1, 2)
+        s_x, _ = ring.best_waypoints(froms, tos)  # (8,): variant k, ring first 2k, last 2k + 1
+        s_x = s_x.reshape(4, 2)
+        for ccw in (True, False):
+            loops = ring.loops(s_x.reshape(-1), ccw).reshape(4, 2, -1, 2)
+            heads = np.broadcast_to(start, (4, 1, 2))
+            tails = np.broadcast_to(end, (4, 1, 2))
+            first = np.concatenate([heads, loops[:, 0], sequences, tails], axis=1)
+            last = np.concatenate([heads, sequences, loops[:, 1], tails], axis=1)
+            for ring_first, routes in ((True, first), (False, last)):
+                blocks.append(routes)
+                for k, (reverse, first_forward) in enumerate(variants):
+                    entry_s = float(s_x[k, 0 if ring_first else 1])
                     choices.append(RingChoice(angle, reverse, first_forward, ring_first, ccw, entry_s))
-    points = apply_points(plane.from_plane, np.concatenate(blocks))
-    groups = np.repeat(np.arange(len(blocks)), [len(b) for b in blocks])
-    times = flight_times(points, groups, vehicle, altitude)
-    lengths = polyline_lengths(points, groups)
+    sizes = np.concatenate([np.full(len(b), b.shape[1]) for b in blocks])
+    points = apply_points(plane.from_plane, np.concatenate([b.reshape(-1, 2) for b in blocks]))
+    times, lengths = flight_times(points, np.repeat(np.arange(len(sizes)), sizes), vehicle, altitude)
     return list(zip(times.tolist(), lengths.tolist(), choices, strict=True))
 
 
@@ -525,7 +542,7 @@ def plan_spray(request: PlanRequest) -> Route:
             area_scale = abs(np.linalg.det(plane.from_plane))
             detours = corner_detours(regions, plane.radius, corner_radius, min_area / area_scale)
         if completion == "ring" and not detours and len(regions.m2):
-            chosen = promising_directions(regions.m2, angles, plane.radius, request.vehicle)
+            chosen = promising_directions(regions.m2, len(regions.m1), angles, plane.radius, request.vehicle)
             timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
             for cost, length, choice in timed:
                 candidates.append((cost, length, (regions, choice, s, e, plane)))
