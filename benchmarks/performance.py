@@ -31,9 +31,13 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
+from shapely.geometry import Polygon
 
 import sprayplan
+from sprayplan.evaluate import evaluate, evaluate_path
 from sprayplan.plot import new_figure, save_figure
+from sprayplan.region import convex_ring, erode
+from sprayplan.sweep import frontier_sweeps
 
 PLANNERS = ("paper", "spray", "torres", "choset")
 TARGETS_MS = {10: 1.0, 1000: 50.0}  # issue 9: vertices -> median planning time, paper and spray
@@ -121,6 +125,42 @@ def sweep(kind: str, sizes: list[int], planners, repeats: int, peer_plan) -> dic
     return rows
 
 
+def search_sweep(sizes: list[int], repeats: int) -> list[dict]:
+    """The paper's direction search alone (every edge's rotating-calipers sweep of the eroded
+    field, costed in closed form by :func:`~sprayplan.sweep.frontier_sweeps`), per size."""
+    rows = []
+    for size in sizes:
+        ring = convex_ring(erode(Polygon(ngon(size, 50.0)), 5.0))
+        median, q1, q3 = timed(lambda ring=ring: frontier_sweeps(ring, 5.0), repeats)
+        rows.append({"size": size, "median_ms": median, "q1_ms": q1, "q3_ms": q3})
+        print(f"  search   {size:5d} {median:9.3f} ms  [{q1:.3f}, {q3:.3f}]", flush=True)
+    return rows
+
+
+def judged_peer(peer_plan) -> list[str]:
+    """The peer's path on two of the fields, judged like ours (sprayer on throughout)."""
+    lines = [
+        "| field | planner | length (m) | reach. cov. | worst exc. M' (m) | off-target (m²) |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for label, ring, radius in (
+        ("10-gon, r = 5 m", ngon(10, 50.0), 5.0),
+        ("octagon, 100 lines", ngon(8, 100.0), 1.0),
+    ):
+        field = Polygon(ring)
+        ours = sprayplan.plan(ring, radius=radius)
+        path = peer_plan(ring, radius)
+        for name, figures in (
+            ("spray", evaluate(ours)),
+            ("opencoverage", evaluate_path(path, np.ones(len(path) - 1, bool), field, radius)),
+        ):
+            lines.append(
+                f"| {label} | {name} | {figures.path_length_m:.1f} | {figures.coverage_reachable:.4f} | "
+                f"{figures.excursion_outside_eroded_m:.2f} | {figures.off_target_area_m2:.1f} |"
+            )
+    return lines
+
+
 def table(kind: str, rows: dict) -> str:
     names = list(rows)
     sizes = [r["size"] for r in rows[names[0]]]
@@ -164,6 +204,14 @@ def figure(results: dict, out: Path) -> Path:
                 label=name,
             )
         if kind == "vertices":
+            search = results["search"]
+            ax.plot(
+                [r["size"] for r in search],
+                [r["median_ms"] for r in search],
+                "k--",
+                marker=".",
+                label="paper's direction search alone",
+            )
             ax.plot(list(TARGETS_MS), list(TARGETS_MS.values()), "r*", ms=12, label="targets (paper, spray)")
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -201,12 +249,23 @@ def main() -> None:
             "vertices", [int(v) for v in args.vertices.split(",")], planners, args.repeats, peer_plan
         ),
         "lines": sweep("lines", [int(v) for v in args.lines.split(",")], planners, args.repeats, peer_plan),
+        "search": search_sweep([int(v) for v in args.vertices.split(",")], args.repeats),
     }
     print()
     print(table("vertices", results["vertices"]))
     print()
     print(table("lines", results["lines"]))
     print()
+    sizes = [r["size"] for r in results["search"]]
+    print(
+        "direction search alone (frontier_sweeps), ms: "
+        + ", ".join(f"{r['size']}: {r['median_ms']:.3f}" for r in results["search"])
+        + f"; growth exponent {growth(sizes, [r['median_ms'] for r in results['search']]):.2f}"
+    )
+    print()
+    if peer_plan:
+        print("\n".join(judged_peer(peer_plan)))
+        print()
     for size, target in TARGETS_MS.items():
         for name in ("paper", "spray"):
             row = next((r for r in results["vertices"].get(name, []) if r["size"] == size), None)

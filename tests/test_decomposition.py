@@ -72,7 +72,12 @@ def test_monotone_test_agrees_with_line_crossings(seed, angle):
     polygon = Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
     if not polygon.is_valid:
         return
-    assert is_monotone(polygon, angle) == (_crossings(polygon, angle, 400) == 1)
+    # sampled lines can only miss a second crossing: a monotone verdict must survive a coarse
+    # sample, a non-monotone one must be confirmed by a fine one
+    if is_monotone(polygon, angle):
+        assert _crossings(polygon, angle, 400) == 1
+    else:
+        assert _crossings(polygon, angle, 20000) >= 2
 
 
 def test_shortest_path_round_a_square_obstacle():

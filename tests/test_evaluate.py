@@ -4,11 +4,13 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from sprayplan.evaluate import evaluate_path, excursion, sprayed_region
+import sprayplan
+from sprayplan.evaluate import evaluate, evaluate_path, excursion, robust, sprayed_region
 from sprayplan.flight import Vehicle, flight_time, flight_times, segment_times, trapezoid_time
 from sprayplan.polyline import path_length
 
@@ -213,3 +215,21 @@ def test_overlay_of_a_buffer_nearly_touching_the_field_is_right():
     assert figures.coverage_field == pytest.approx(1.0, abs=1e-9)
     wet = figures.sprayed_area_m2
     assert figures.off_target_area_m2 == pytest.approx(wet - field.area, rel=1e-9)
+
+
+def test_overlay_checked_against_snap_rounding():
+    # found by the property run (torres on a small quadrilateral): GEOS's floating-point
+    # overlay of these oriented shells is empty although the footprint covers the field
+    field = Polygon(
+        [
+            (3.3643630468944736, -2.2775781336688485),
+            (-0.5574175680094445, -1.008606205889147),
+            (1.9674220393402895, 2.7220377968053713),
+            (2.378286613074505, 1.9719324774499816),
+        ]
+    )
+    plan = sprayplan.plan(field, radius=1.268031665529307, method="torres")
+    wet = shapely.orient_polygons(sprayed_region(plan.waypoints, plan.spray, 1.268031665529307))
+    covered = robust(shapely.intersection, wet, shapely.orient_polygons(field)).area
+    assert covered == pytest.approx(field.area, rel=1e-6)
+    assert evaluate(plan).coverage_field == pytest.approx(1.0, abs=1e-6)

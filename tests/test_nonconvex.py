@@ -176,3 +176,13 @@ def test_start_outside_the_free_region_is_noted_and_joined():
     assert evaluate(plan).coverage_reachable >= 0.995
     assert Point(plan.waypoints[1]).distance(erode(Field.from_local(field).polygon, 2.0)) <= 1e-6
     assert math.isclose(plan.waypoints[1][0], plan.waypoints[1][1], abs_tol=1e-6)  # nearest point
+
+
+def test_cells_that_geos_cannot_union_stay_apart():
+    # found by the property run: GEOS raised a TopologyException merging two of this
+    # field's cells; the planner keeps them as separate cells instead
+    polygon = star_with_holes(np.random.default_rng(136), vertices=6, radius=25.0)
+    plan = sprayplan.plan(polygon, radius=1.4119069498969905)
+    figures = evaluate(plan)
+    assert figures.excursion_outside_eroded_m <= 1e-3
+    assert figures.coverage_reachable >= 0.995

@@ -39,15 +39,24 @@ OVERLAY_GRID_M = 1e-6
 
 
 def robust(operation, a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:
-    """``operation(a, b)`` (a shapely set operation), retried on a 1 µm grid when GEOS
-    raises a topology exception on nearly coincident vertices. Shells are made
-    counter-clockwise first: GEOS 3.14 has been seen to return a wrong overlay, silently,
-    for a buffer's clockwise shell nearly touching the other polygon's vertices."""
-    a, b = shapely.orient_polygons(a), shapely.orient_polygons(b)
+    """``operation(a, b)`` (a shapely set operation), checked against the same operation
+    with snap rounding on a 1 µm grid, OverlayNG's fully robust mode. GEOS 3.14 has been
+    seen to return a wrong floating-point overlay without raising (an empty intersection of
+    a footprint and the field inside it, an empty one again once the shells were
+    reoriented), so where the two differ by more than the grid can explain the snapped
+    result is taken; a floating-point topology exception falls back to it too."""
     try:
+        snapped = operation(a, b, grid_size=OVERLAY_GRID_M)
+    except shapely.errors.GEOSException:  # mixed-dimension input: floating point only
         return operation(a, b)
+    try:
+        exact = operation(a, b)
     except shapely.errors.GEOSException:
-        return operation(a, b, grid_size=OVERLAY_GRID_M)
+        return snapped
+    slack = 4.0 * OVERLAY_GRID_M * (a.length + b.length + shapely.get_num_coordinates([a, b]).sum()) + 1e-12
+    if abs(exact.area - snapped.area) > slack or abs(exact.length - snapped.length) > slack:
+        return snapped
+    return exact
 
 
 @dataclass(frozen=True)
@@ -101,29 +110,21 @@ def _as_line(points: np.ndarray) -> BaseGeometry:
 
 
 def _swept(run: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
-    """Footprint swept along one run. GEOS can return an invalid buffer for a line with a
-    vertex in the middle of a straight stretch (seen on lawnmower turns), so such vertices
-    are simplified away (1 nm tolerance) and, should the result still be invalid, the run
-    is swept segment by segment. A closed (or all but closed) run, a headland ring, is swept
-    as two open halves: GEOS (3.14) can fill the inside of a closed line's buffer, wetting
-    an obstacle there."""
-    if isinstance(run, LineString):
-        run = shapely.simplify(run, 1e-9, preserve_topology=False)
-        coords = shapely.get_coordinates(run)
-        if len(coords) >= 4 and np.hypot(*(coords[-1] - coords[0])) <= 1e-6:
-            half = len(coords) // 2
-            return shapely.union_all(
-                [
-                    _swept(LineString(coords[: half + 1]), footprint),
-                    _swept(LineString(coords[half:]), footprint),
-                ]
-            )
-    shape = sweep_by(run, footprint)
-    if shape.is_valid:
-        return shape
+    """Footprint swept along one run: the union of the footprint swept along each of its
+    segments, which is the Minkowski sum exactly. GEOS's buffer of a whole polyline is not
+    trusted: GEOS 3.14 has been seen to fill the inside of an all but closed headland ring
+    (wetting an obstacle there), to drop 10 m² beside a route that retraces a frontier
+    stretch, and to return invalid shapes for lawnmower turns."""
     coords = shapely.get_coordinates(run)
-    segments = [LineString(coords[k : k + 2]) for k in range(len(coords) - 1)]
-    return shapely.union_all([sweep_by(s, footprint) for s in segments])
+    moves = np.linalg.norm(np.diff(coords, axis=0), axis=1) > 1e-12
+    if not moves.any():
+        return sweep_by(Point(coords[0]), footprint)
+    segments = shapely.linestrings(np.stack([coords[:-1][moves], coords[1:][moves]], axis=1))
+    shapes = sweep_by(segments, footprint)
+    try:
+        return shapely.union_all(shapes)
+    except shapely.errors.GEOSException:
+        return shapely.union_all(shapes, grid_size=OVERLAY_GRID_M)
 
 
 def _as_footprint(footprint: float | GroundFootprint) -> GroundFootprint:

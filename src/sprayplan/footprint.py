@@ -69,11 +69,10 @@ class GroundFootprint:
 
 
 def apply(matrix: np.ndarray, geometry: BaseGeometry) -> BaseGeometry:
-    """Apply a linear map to a shapely geometry."""
+    """Apply a linear map to a shapely geometry (or an array of them)."""
     if np.array_equal(matrix, np.eye(2)):
         return geometry
-    a, b, d, e = matrix[0, 0], matrix[0, 1], matrix[1, 0], matrix[1, 1]
-    return shapely.affinity.affine_transform(geometry, [a, b, d, e, 0.0, 0.0])
+    return shapely.transform(geometry, lambda xy: apply_points(matrix, xy))
 
 
 def apply_points(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -87,7 +86,8 @@ def apply_points(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def sweep(geometry: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
-    """Minkowski sum of ``geometry`` and the footprint (at fixed heading)."""
+    """Minkowski sum of ``geometry`` (or of each of an array of geometries) and the
+    footprint (at fixed heading)."""
     if footprint.is_circle:
         return shapely.buffer(geometry, footprint.semi_x, quad_segs=QUAD_SEGS)
     t = footprint.to_circle_matrix()

@@ -180,7 +180,10 @@ def cells_of(inner: BaseGeometry, angle: float, angles: list[float], radius: flo
         for (i, j), _ in sorted(contact.items(), key=lambda item: -item[1]):
             if contact[(i, j)] <= 1e-6 * radius:
                 break
-            union = shapely.union_all([cells[i].polygon, cells[j].polygon])
+            try:
+                union = shapely.union_all([cells[i].polygon, cells[j].polygon])
+            except shapely.errors.GEOSException:  # GEOS cannot node them: keep the two apart
+                union = None
             if not isinstance(union, Polygon) or not any(is_monotone(union, a) for a in order):
                 contact[(i, j)] = 0.0
                 continue
