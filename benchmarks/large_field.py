@@ -50,7 +50,7 @@ export(plan, out / f"{method}-{shape}.waypoints")
 written = time.perf_counter() - t0
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 print(json.dumps({
-    "lines": plan.details.get("lines"), "waypoints": len(plan.waypoints),
+    "lines": plan.details.get("lines") or "-", "waypoints": len(plan.waypoints),
     "plan_s": planned, "judge_s": judged, "write_s": written,
     "rss_start_mb": base / 1024, "rss_plan_mb": peak_plan / 1024, "rss_peak_mb": peak / 1024,
     "coverage_reachable": figures.coverage_reachable, "excursion_m": figures.excursion_outside_eroded_m,

@@ -244,10 +244,12 @@ def ring_task(ring: Ring, near: np.ndarray) -> Task:
     """Once round ``ring``, sprayer on, entered (and left) at the ring points nearest each of
     ``near``."""
     chosen: list[tuple[float, np.ndarray]] = []
+    feet = np.empty((0, 2))
     for point in near:
         s, foot = ring.nearest(point)
-        if all(np.hypot(*(foot - f)) > RING_ENTRY_SEPARATION_M for _, f in chosen):
+        if not len(feet) or np.hypot(*(feet - foot).T).min() > RING_ENTRY_SEPARATION_M:
             chosen.append((s, foot))
+            feet = np.vstack([feet, foot])
     legs = []
     for s, foot in chosen:
         walk = ring.walk(s, None, True)
