@@ -186,3 +186,14 @@ def test_cells_that_geos_cannot_union_stay_apart():
     figures = evaluate(plan)
     assert figures.excursion_outside_eroded_m <= 1e-3
     assert figures.coverage_reachable >= 0.995
+
+
+def test_cells_that_geos_cannot_clip_in_floating_point_are_clipped_on_a_grid():
+    # found by the property run: GEOS raised a TopologyException clipping a rotated cell of
+    # this field to its strips
+    polygon = star_with_holes(np.random.default_rng(5987547), vertices=5, radius=25.0)
+    plan = sprayplan.plan(polygon, radius=2.9999999999999996)
+    figures = evaluate(plan)
+    assert figures.excursion_outside_eroded_m <= 1e-3
+    assert figures.off_target_area_m2 <= 1e-6
+    assert figures.coverage_reachable >= 0.995

@@ -26,6 +26,7 @@ from .footprint import reachable as reachable_by
 from .footprint import sweep as sweep_by
 from .plan import Plan
 from .polyline import heading_changes, path_length
+from .region import OVERLAY_GRID_M
 
 TURN_THRESHOLD_DEG = 10.0
 """A vertex where the heading changes by more than this counts as a turn."""
@@ -33,9 +34,6 @@ TURN_THRESHOLD_DEG = 10.0
 EXCURSION_STEP_M = 0.01
 """Sampling step along path pieces outside a region; exact at vertices (and so exact for
 convex regions, where the distance is largest at a vertex)."""
-
-OVERLAY_GRID_M = 1e-6
-"""Snap-rounding grid for the rare overlay that GEOS cannot node in floating point."""
 
 
 def robust(operation, a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:

@@ -22,6 +22,10 @@ from .polyline import cyclic_next, cyclic_previous
 QUAD_SEGS = 16
 """Segments per quarter circle in every buffer, so that areas compare like with like."""
 
+OVERLAY_GRID_M = 1e-6
+"""Snap-rounding grid (m) for overlays that GEOS cannot node, or gets wrong, in floating
+point (OverlayNG with a fixed precision model is robust by construction)."""
+
 
 def _meets(normal: np.ndarray, level: np.ndarray, a: np.ndarray, b: np.ndarray):
     """Where lines ``a`` and ``b`` cross at offset ``t``: ``x0 + t x1`` (NaN where parallel)."""

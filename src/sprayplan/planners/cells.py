@@ -49,7 +49,7 @@ from ..flight import Vehicle, flight_time
 from ..footprint import GroundFootprint, apply, apply_points
 from ..paths import ShortestPaths
 from ..polyline import PathBuilder, path_length
-from ..region import erode
+from ..region import OVERLAY_GRID_M, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, even_offsets
 from ..tour import Variant, order_tasks
@@ -114,7 +114,11 @@ def strip_segments(cell: BaseGeometry, angle: float, radius: float) -> tuple[np.
     u_min, _, u_max, _ = uv_cell.bounds
     strips = [box(u_min - 1.0, c - half - 1e-9, u_max + 1.0, c + half + 1e-9) for c in offsets]
     lo, hi = [], []
-    for c, piece in zip(offsets, shapely.intersection(uv_cell, strips), strict=True):
+    try:
+        pieces = shapely.intersection(uv_cell, strips)
+    except shapely.errors.GEOSException:  # GEOS cannot node this rotated cell in floating point
+        pieces = shapely.intersection(uv_cell, strips, grid_size=OVERLAY_GRID_M)
+    for c, piece in zip(offsets, pieces, strict=True):
         points = shapely.get_coordinates(piece)
         if len(points) == 0:
             continue
