@@ -8,12 +8,13 @@ import os
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, assume, settings
 from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import MultiPoint, Polygon
 
 import sprayplan.mavlink  # noqa: F401  (selects MAVLink 2 before any test imports pymavlink)
+from sprayplan.field import MIN_FIELD_AREA_M2
 
 # "ci" runs in the test suite; "thorough" and "deep" (HYPOTHESIS_PROFILE=...) search longer
 for name, examples in (("ci", 40), ("thorough", 400), ("deep", 4000)):
@@ -56,19 +57,18 @@ def inradius(polygon: Polygon) -> float:
 @st.composite
 def fields_and_radii(draw, max_lines: float | None = None, **kwargs) -> tuple[Polygon, float]:
     """A convex polygon and a footprint radius from 0.5 m up to 98 % of its inradius
-    (optionally no smaller than the size / ``max_lines``, to bound the line count)."""
+    (optionally no smaller than the size / ``max_lines``, to bound the line count; on a sliver
+    whose inradius is below that, from half to 98 % of the inradius)."""
     polygon = draw(convex_polygons(**kwargs))
+    assume(polygon.area >= 2.0 * MIN_FIELD_AREA_M2)  # smaller ones are refused, as they should be
     r_max = 0.98 * inradius(polygon)
     r_min = 0.5
     if max_lines is not None:
         minx, miny, maxx, maxy = polygon.bounds
         r_min = max(r_min, max(maxx - minx, maxy - miny) / (2 * max_lines))
-    if r_max <= r_min:
-        r_max = r_min * 1.0001
-        polygon = affinity.scale(
-            polygon, 2.5 * r_min / inradius(polygon) + 0.01, 2.5 * r_min / inradius(polygon) + 0.01
-        )
-        r_max = 0.98 * inradius(polygon)
+        assume(r_max > r_min / 4)  # slivers thinner than that would need too many lines
+    if r_max <= r_min:  # a sliver (or a tiny field): the footprint follows its inradius
+        r_min = 0.5 * r_max
     u = draw(st.floats(0.0, 1.0))
     return polygon, r_min + u * (r_max - r_min)
 

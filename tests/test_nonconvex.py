@@ -197,3 +197,14 @@ def test_cells_that_geos_cannot_clip_in_floating_point_are_clipped_on_a_grid():
     assert figures.excursion_outside_eroded_m <= 1e-3
     assert figures.off_target_area_m2 <= 1e-6
     assert figures.coverage_reachable >= 0.995
+
+
+def test_covering_lines_never_overhang_a_dent_of_the_free_region():
+    # found by the property run: a covering segment's overhang, meant to wet its strip's
+    # corners, crossed a dent of this field's free region (3 m outside it, 0.7 m off the field)
+    polygon = star_with_holes(np.random.default_rng(1570730029), vertices=11, radius=25.0)
+    plan = sprayplan.plan(polygon, radius=2.3612583793049007)
+    figures = evaluate(plan)
+    assert figures.excursion_outside_eroded_m <= 1e-3
+    assert figures.off_target_area_m2 <= 1e-6
+    assert figures.coverage_reachable >= 0.99  # the cut line's strip corner stays dry

@@ -35,6 +35,14 @@ EXCURSION_STEP_M = 0.01
 """Sampling step along path pieces outside a region; exact at vertices (and so exact for
 convex regions, where the distance is largest at a vertex)."""
 
+EXCURSION_SAMPLES = 200_000
+"""At most this many samples per path: on paths of more than 2 km outside a region the step
+grows beyond :data:`EXCURSION_STEP_M` (a 230 km sliver field took 24 GB at 1 cm)."""
+
+
+def _sampling_step(geometry: BaseGeometry) -> float:
+    return max(EXCURSION_STEP_M, geometry.length / EXCURSION_SAMPLES)
+
 
 def robust(operation, a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:
     """``operation(a, b)`` (a shapely set operation), checked against the same operation
@@ -159,11 +167,12 @@ def sprayed_region(
 
 
 def _samples(path: BaseGeometry, region: BaseGeometry) -> np.ndarray:
-    """Path vertices, plus points every EXCURSION_STEP_M on the parts outside ``region``."""
+    """Path vertices, plus points every :data:`EXCURSION_STEP_M` (or more, see
+    :data:`EXCURSION_SAMPLES`) on the parts outside ``region``."""
     points = [shapely.get_coordinates(path)]
     outside = robust(shapely.difference, path, region)
     if not outside.is_empty:
-        points.append(shapely.get_coordinates(shapely.segmentize(outside, EXCURSION_STEP_M)))
+        points.append(shapely.get_coordinates(shapely.segmentize(outside, _sampling_step(outside))))
     return np.concatenate(points)
 
 
@@ -183,7 +192,7 @@ def footprint_overhang(path: BaseGeometry, field: BaseGeometry, radius: float) -
     """Largest distance (m) by which a disc of ``radius`` centred on the path leaves the
     field: ``r`` minus the point's depth inside the field (used where no footprint fits,
     so the eroded field is empty and the distance to it is undefined)."""
-    samples = shapely.points(shapely.get_coordinates(shapely.segmentize(path, EXCURSION_STEP_M)))
+    samples = shapely.points(shapely.get_coordinates(shapely.segmentize(path, _sampling_step(path))))
     inside = shapely.covers(field, samples)
     depth = shapely.distance(samples, field.boundary)
     signed = np.where(inside, depth, -shapely.distance(samples, field))

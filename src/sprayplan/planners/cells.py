@@ -345,13 +345,41 @@ def _ring_tasks(reg: Regions, near: np.ndarray, groups: list[np.ndarray]) -> lis
     return tasks
 
 
+def _lines_inside(cell: Cell, inside: BaseGeometry) -> Cell:
+    """The cell's lines cut back to their stretch inside ``S`` (``inside``, prepared): a
+    covering segment may overhang its chord by up to ``r`` to wet the strip's corners, which
+    in a non-convex cell can cross a dent of ``S``. The stretch kept is the one running
+    through the cell."""
+    if not cell.lines:
+        return cell
+    lines = shapely.linestrings(np.stack([cell.lo, cell.hi], axis=1))
+    outside = np.flatnonzero(~shapely.covers(inside, lines))
+    if not len(outside):
+        return cell
+    lo, hi = cell.lo.copy(), cell.hi.copy()
+    for k in outside:
+        clipped = shapely.intersection(lines[k], inside)
+        parts = [
+            g for g in getattr(clipped, "geoms", [clipped]) if isinstance(g, LineString) and g.length > 0
+        ]
+        if not parts:
+            continue
+        kept = shapely.get_coordinates(max(parts, key=lambda g: g.intersection(cell.polygon).length))
+        along = (kept - cell.lo[k]) @ (cell.hi[k] - cell.lo[k])
+        lo[k], hi[k] = kept[np.argmin(along)], kept[np.argmax(along)]
+    return Cell(cell.polygon, cell.angle, lo, hi)
+
+
 def cells_routes(reg: Regions, start, end, angles: list[float] | None = None):
     """Ring-and-cells routes of one piece of the free region, one per decomposition
     direction: ``(points, spray, details)`` in the plane."""
     links = Links(reg)
     angles = angles or dominant_directions(reg.inner if not reg.inner.is_empty else reg.spray)
+    core = shapely.buffer(reg.spray, -1e-7, quad_segs=1)  # cut ends stay strictly inside
+    shapely.prepare(core)
     for angle in angles:
         cells = cells_of(reg.inner, angle, angles, reg.radius) if not reg.inner.is_empty else []
+        cells = [_lines_inside(c, core) for c in cells]
         swept = [cell_task(c, links) for c in cells if c.lines]
         groups = [np.vstack([t.entries, t.exits]) for t in swept]
         tasks = _ring_tasks(reg, np.vstack([start, end]), groups) + swept
