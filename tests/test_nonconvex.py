@@ -178,33 +178,21 @@ def test_start_outside_the_free_region_is_noted_and_joined():
     assert math.isclose(plan.waypoints[1][0], plan.waypoints[1][1], abs_tol=1e-6)  # nearest point
 
 
-def test_cells_that_geos_cannot_union_stay_apart():
-    # found by the property run: GEOS raised a TopologyException merging two of this
-    # field's cells; the planner keeps them as separate cells instead
-    polygon = star_with_holes(np.random.default_rng(136), vertices=6, radius=25.0)
-    plan = sprayplan.plan(polygon, radius=1.4119069498969905)
-    figures = evaluate(plan)
-    assert figures.excursion_outside_eroded_m <= 1e-3
-    assert figures.coverage_reachable >= 0.995
-
-
-def test_cells_that_geos_cannot_clip_in_floating_point_are_clipped_on_a_grid():
-    # found by the property run: GEOS raised a TopologyException clipping a rotated cell of
-    # this field to its strips
-    polygon = star_with_holes(np.random.default_rng(5987547), vertices=5, radius=25.0)
-    plan = sprayplan.plan(polygon, radius=2.9999999999999996)
-    figures = evaluate(plan)
-    assert figures.excursion_outside_eroded_m <= 1e-3
-    assert figures.off_target_area_m2 <= 1e-6
-    assert figures.coverage_reachable >= 0.995
-
-
-def test_covering_lines_never_overhang_a_dent_of_the_free_region():
-    # found by the property run: a covering segment's overhang, meant to wet its strip's
-    # corners, crossed a dent of this field's free region (3 m outside it, 0.7 m off the field)
-    polygon = star_with_holes(np.random.default_rng(1570730029), vertices=11, radius=25.0)
-    plan = sprayplan.plan(polygon, radius=2.3612583793049007)
-    figures = evaluate(plan)
+@pytest.mark.parametrize(
+    "seed,vertices,radius,coverage",
+    [
+        # GEOS raised a TopologyException merging two cells: they stay separate cells
+        (136, 6, 1.4119069498969905, 0.995),
+        # GEOS raised a TopologyException clipping a rotated cell to its strips: clipped on a grid
+        (5987547, 5, 2.9999999999999996, 0.995),
+        # a covering segment's overhang, meant to wet its strip's corners, crossed a dent of the
+        # free region (3 m outside it, 0.7 m off the field); cut back, its corner stays dry
+        (1570730029, 11, 2.3612583793049007, 0.99),
+    ],
+)
+def test_fields_the_property_run_broke_are_planned_safely(seed, vertices, radius, coverage):
+    polygon = star_with_holes(np.random.default_rng(seed), vertices=vertices, radius=25.0)
+    figures = evaluate(sprayplan.plan(polygon, radius=radius))
     assert figures.excursion_outside_eroded_m <= 1e-3
     assert figures.off_target_area_m2 <= 1e-6
-    assert figures.coverage_reachable >= 0.99  # the cut line's strip corner stays dry
+    assert figures.coverage_reachable >= coverage

@@ -361,6 +361,15 @@ def _methods(text: str) -> list[str]:
     return names
 
 
+def _report_experiment(out: Path, records: list) -> int:
+    print((out / "table.md").read_text(encoding="utf-8"))
+    print(
+        f"{len(records)} plans; wrote results.json, table.md, table.csv, examples.png, "
+        f"comparison.png, summary.png to {out}"
+    )
+    return 0
+
+
 def command_experiment_random(args: argparse.Namespace) -> int:
     from .experiments.random_polygons import run_random_polygons
 
@@ -375,12 +384,7 @@ def command_experiment_random(args: argparse.Namespace) -> int:
         altitude=args.altitude,
         repeats=args.repeats,
     )
-    print((out / "table.md").read_text(encoding="utf-8"))
-    print(
-        f"{len(records)} plans; wrote results.json, table.md, table.csv, examples.png, "
-        f"comparison.png, summary.png to {out}"
-    )
-    return 0
+    return _report_experiment(out, records)
 
 
 def command_experiment_nonconvex(args: argparse.Namespace) -> int:
@@ -396,12 +400,7 @@ def command_experiment_nonconvex(args: argparse.Namespace) -> int:
         speed=args.speed,
         repeats=args.repeats,
     )
-    print((out / "table.md").read_text(encoding="utf-8"))
-    print(
-        f"{len(records)} plans; wrote results.json, table.md, table.csv, examples.png, "
-        f"comparison.png, summary.png to {out}"
-    )
-    return 0
+    return _report_experiment(out, records)
 
 
 def command_experiment_radius(args: argparse.Namespace) -> int:
