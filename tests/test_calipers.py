@@ -3,12 +3,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sprayplan.calipers import (
+    edge_angles_unwrapped,
     edge_antipodes,
     edge_antipodes_brute_force,
     edge_heights,
     extents,
     min_width_edge,
 )
+from sprayplan.polyline import cyclic_next
 from sprayplan.region import convex_ring
 
 from .conftest import convex_polygons
@@ -46,3 +48,10 @@ def test_extents_are_the_least_and_greatest_projections(polygon, angles):
     scale = float(np.abs(ring).max())
     assert np.allclose(low, projection.min(axis=0), rtol=0, atol=1e-9 * scale)
     assert np.allclose(high, projection.max(axis=0), rtol=0, atol=1e-9 * scale)
+
+
+@given(convex_polygons(max_vertices=80))
+def test_edge_angles_unwrap_like_numpy(polygon):
+    ring = convex_ring(polygon)
+    d = cyclic_next(ring) - ring
+    assert np.array_equal(edge_angles_unwrapped(ring), np.unwrap(np.arctan2(d[:, 1], d[:, 0])))

@@ -11,7 +11,14 @@ from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate, evaluate_path, excursion, robust, sprayed_region
-from sprayplan.flight import Vehicle, flight_time, flight_times, segment_times, trapezoid_time
+from sprayplan.flight import (
+    Vehicle,
+    flight_time,
+    flight_times,
+    least_flight_time,
+    segment_times,
+    trapezoid_time,
+)
 from sprayplan.polyline import path_length
 
 FIELD = Polygon([(0, 0), (40, 0), (40, 20), (0, 20)])
@@ -189,6 +196,14 @@ def test_many_flight_times_at_once_equal_one_by_one(many, altitude):
         [flight_time(np.array(p), v, altitude).total for p in many], rel=1e-12, abs=1e-9
     )
     assert lengths == pytest.approx([path_length(np.array(p)) for p in many], rel=1e-12, abs=1e-12)
+
+
+@given(polylines, st.floats(0.0, 20.0), st.floats(0.5, 10.0), st.floats(0.2, 5.0))
+def test_no_path_is_flown_faster_than_its_least_flight_time(points, altitude, speed, acceleration):
+    v = Vehicle(speed=speed, acceleration=acceleration)
+    pts = np.array(points, float)
+    least = least_flight_time(path_length(pts), v, altitude)
+    assert least <= flight_time(pts, v, altitude).total * (1 + 1e-12)
 
 
 def test_overlay_of_a_buffer_nearly_touching_the_field_is_right():

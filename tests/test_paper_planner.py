@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
@@ -13,6 +13,7 @@ import sprayplan
 from sprayplan.evaluate import evaluate, excursion
 from sprayplan.flight import turn_cost
 from sprayplan.region import convex_ring, erode
+from sprayplan.sweep import edge_frame, frontier_body, spaced_offsets
 
 from .conftest import fields_and_radii, inradius
 
@@ -134,8 +135,9 @@ def test_r_just_below_inradius_is_planned_and_covered():
     assert evaluate(plan).excursion_outside_eroded_m <= 1e-6
 
 
-def _every_candidate(vertices, radius, s, e, speed, yaw_rate):
-    """The paper's planner the slow way: build every candidate route and cost it."""
+def _every_candidate(vertices, radius, s, e, speed, yaw_rate, cost=None):
+    """The paper's planner the slow way: build every candidate route and cost it (by the
+    paper's cost, or by ``cost(points)``)."""
     from sprayplan.calipers import edge_antipodes, edge_heights
     from sprayplan.planners.paper import closed_tour
     from sprayplan.polyline import dedupe
@@ -152,8 +154,9 @@ def _every_candidate(vertices, radius, s, e, speed, yaw_rate):
             body = dedupe(frontier_body(vertices, edge_frame(vertices, edge), offsets, first_forward))
             for b in (body, body[::-1]):
                 for ccw in (True, False):
-                    tour = closed_tour(ring, b[-1], ccw)
-                    best = min(best, turn_cost(np.vstack([s, b, tour, e]), speed, yaw_rate))
+                    tour = closed_tour(ring, ring.nearest(b[-1])[0], ccw)
+                    route = np.vstack([s, b, tour, e])
+                    best = min(best, cost(route) if cost else turn_cost(route, speed, yaw_rate))
     return best
 
 
@@ -169,3 +172,49 @@ def test_closed_form_costs_pick_the_cheapest_built_route(case, a, b):
     if math.isfinite(slow):
         chosen = turn_cost(plan.waypoints, vehicle.speed, vehicle.yaw_rate)
         assert chosen == pytest.approx(slow, rel=1e-9, abs=1e-9)
+
+
+@given(fields_and_radii(max_lines=30), st.integers(0, 10**6), st.booleans())
+def test_frontier_body_flies_its_lines_in_order_joined_along_the_frontier(case, pick, first_forward):
+    polygon, radius = case
+    vertices = convex_ring(erode(polygon, radius))
+    assume(len(vertices) >= 3)
+    edge = pick % len(vertices)
+    frame = edge_frame(vertices, edge)
+    width = float(frame.to_frame(vertices)[:, 1].max())
+    offsets = spaced_offsets(width, 2.0 * radius)
+    assume(len(offsets) > 0)
+    body = frontier_body(vertices, frame, offsets, first_forward)
+    v = frame.to_frame(body)[:, 1]
+    scale = max(1.0, float(np.ptp(vertices, axis=0).max()))
+    frontier = Polygon(vertices).exterior
+    assert shapely.distance(shapely.points(body), frontier).max() <= 1e-9 * scale
+    assert np.all(np.diff(v) >= -1e-9 * scale)  # the body climbs from line to line
+    flat = np.flatnonzero(np.abs(np.diff(v)) <= 1e-9 * scale)
+    on_line = np.abs(v[flat][:, None] - offsets[None, :]).min(axis=1) <= 1e-9 * scale
+    middles = (body[:-1] + body[1:]) / 2.0
+    off_frontier = shapely.distance(shapely.points(middles), frontier) > 1e-7 * scale
+    assert np.all(np.isin(np.flatnonzero(off_frontier), flat[on_line]))  # only lines cross the field
+    # every line is flown, from its low-u end first when first_forward
+    assert np.abs(v[:, None] - offsets[None, :]).min(axis=0).max() <= 1e-9 * scale
+    first_u = frame.to_frame(body[:2])[:, 0]
+    assume(abs(first_u[1] - first_u[0]) > 1e-9 * scale)
+    assert (first_u[1] > first_u[0]) == first_forward
+
+
+@given(fields_and_radii(max_lines=20), st.floats(0, 1), st.floats(0, 1))
+def test_shortest_frontier_route_is_the_shortest_candidate_and_its_length_is_exact(case, a, b):
+    from sprayplan.planners.paper import ShortestFrontierRoute
+    from sprayplan.polyline import path_length
+
+    polygon, radius = case
+    vertices = convex_ring(erode(polygon, radius))
+    assume(len(vertices) >= 3)
+    minx, miny, maxx, maxy = polygon.bounds
+    s = np.array([minx + a * (maxx - minx), miny + b * (maxy - miny)])
+    route = ShortestFrontierRoute(vertices, radius, s, s)
+    points, _ = route.build()
+    assert route.length == pytest.approx(path_length(points), rel=1e-9)
+    shortest = _every_candidate(vertices, radius, s, s, 1.0, 1.0, cost=path_length)
+    if math.isfinite(shortest):
+        assert route.length <= shortest * (1 + 1e-9)

@@ -159,8 +159,8 @@ def plan(
     default = np.asarray(nearest_points(safe, first_vertex)[0].coords[0])
     s = default if start_xy is None else start_xy
     e = default if end_xy is None else end_xy
-    for name, point in (("start", s), ("end", e)):
-        if not region.covers(Point(point)) and region.distance(Point(point)) > 1e-6:
+    for name, point in (("start", start_xy), ("end", end_xy)):
+        if point is not None and not region.covers(Point(point)) and region.distance(Point(point)) > 1e-6:
             notes.append(
                 f"{name} point is {region.distance(Point(point)):.2f} m outside the eroded "
                 f"field: the {name} leg leaves the safe region"

@@ -13,6 +13,17 @@ import numpy as np
 from .polyline import cyclic_next
 
 
+def edge_angles_unwrapped(ring: np.ndarray) -> np.ndarray:
+    """Direction (rad) of each edge of a convex counter-clockwise ``ring``, increasing from
+    the first edge's: a convex ring turns left by less than half a turn at every vertex, so a
+    drop of more than ``pi`` between consecutive ``atan2`` values is a wrap (``np.unwrap``
+    without its overhead)."""
+    d = cyclic_next(ring) - ring
+    angle = np.arctan2(d[:, 1], d[:, 0])
+    wraps = np.concatenate(([0.0], np.cumsum(angle[1:] - angle[:-1] < -np.pi)))
+    return angle + 2.0 * np.pi * wraps
+
+
 def edge_heights(ring: np.ndarray, edge: int, vertices: np.ndarray | int) -> np.ndarray:
     """Distance (m) of ``vertices`` (indices) inside the supporting line of ``edge``."""
     n = len(ring)
@@ -34,22 +45,21 @@ def edge_antipodes(ring: np.ndarray) -> np.ndarray:
     n = len(ring)
     if n < 3:
         raise ValueError("rotating calipers need a polygon with at least 3 vertices")
-    d = cyclic_next(ring) - ring
-    angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    angle = edge_angles_unwrapped(ring)
     angle = angle - angle[0]
     turns = np.concatenate([angle, angle + 2.0 * np.pi, [angle[0] + 4.0 * np.pi]])
     tolerance = 1e-12 * 2.0 * np.pi
     j = np.searchsorted(turns, angle + np.pi - tolerance, side="left")
     antipodes = j % n
     # a hair of rounding can pick the neighbour of the farthest vertex: settle on the farther
-    for shift in (-1, 1):
-        other = (antipodes + shift) % n
-        edges = np.arange(n)
-        better = (
-            edge_heights_many(ring, edges, other)
-            > edge_heights_many(ring, edges, antipodes) * (1 + 1e-12) + 1e-12
-        )
-        antipodes = np.where(better, other, antipodes)
+    # (the one before it first)
+    edges = np.arange(n)
+    before, at, after = edge_heights_many(
+        ring, np.tile(edges, 3), np.concatenate([(antipodes - 1) % n, antipodes, (antipodes + 1) % n])
+    ).reshape(3, n)
+    margin = at * (1 + 1e-12) + 1e-12
+    shift = np.where(before > margin, -1, np.where(after > margin, 1, 0))
+    antipodes = (antipodes + shift) % n
     return antipodes
 
 
@@ -89,8 +99,7 @@ def extents(ring: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarra
     unwrapped edge angles), checked against its neighbours for rounding."""
     ring = np.asarray(ring, float)
     n = len(ring)
-    d = cyclic_next(ring) - ring
-    edge_angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    edge_angle = edge_angles_unwrapped(ring)
     base = edge_angle[0]
 
     def farthest(direction: np.ndarray) -> np.ndarray:

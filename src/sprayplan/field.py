@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -20,7 +21,7 @@ from shapely.geometry.base import BaseGeometry
 
 from .errors import FieldError
 from .geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu
-from .polyline import cyclic_next, cyclic_previous
+from .polyline import cyclic_next, cyclic_previous, signed_area
 
 MIN_FIELD_AREA_M2 = 1.0
 """Smallest field a spraying drone is planned for; anything smaller is a drawing mistake."""
@@ -48,11 +49,6 @@ def _drop_repeats(ring: np.ndarray) -> np.ndarray:
     if len(ring) and not keep.any():
         return ring[:1]
     return ring[keep]
-
-
-def _signed_area(ring: np.ndarray) -> float:
-    x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(np.dot(x, cyclic_next(y)) - np.dot(cyclic_next(x), y))
 
 
 def _turn_offsets(ring: np.ndarray) -> np.ndarray:
@@ -92,7 +88,7 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
     self-intersection, zero or tiny area, or (when ``require_convex``) a reflex vertex.
     """
     raw = _ring_array(coords, what)
-    if len(raw) >= 2 and np.allclose(raw[0], raw[-1], rtol=0, atol=0):
+    if len(raw) >= 2 and (raw[0] == raw[-1]).all():
         raw = raw[:-1]
     ring = _drop_repeats(raw)
     if len(ring) < 3:
@@ -110,14 +106,14 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
                 "order along the boundary"
             )
         raise FieldError(f"{what} is not a valid polygon ({reason})")
-    area = abs(_signed_area(ring))
+    area = abs(signed_area(ring))
     if area < MIN_FIELD_AREA_M2:
         raise FieldError(
             f"{what} is too small: {area:.3g} m^2 < {MIN_FIELD_AREA_M2:g} m^2; "
             "check the units (metres) or the coordinates"
         )
     first = ring[0].copy()
-    clockwise = _signed_area(ring) < 0
+    clockwise = signed_area(ring) < 0
     if clockwise:
         ring = ring[::-1]
     ring = _drop_collinear(ring)
@@ -134,7 +130,7 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
         ring = ring[::-1]
     matches = np.flatnonzero(np.all(ring == first, axis=1))
     if len(matches):
-        ring = np.roll(ring, -int(matches[0]), axis=0)
+        ring = np.concatenate((ring[matches[0] :], ring[: matches[0]]))
     return ring
 
 
@@ -281,7 +277,7 @@ class Field:
             return self.polygon
         return shapely.difference(self.polygon, shapely.union_all(self.no_spray))
 
-    @property
+    @cached_property
     def is_convex(self) -> bool:
         """A single convex polygon without holes or no-spray zones."""
         polygon = self.polygon

@@ -148,6 +148,13 @@ def flight_time(
     )
 
 
+def least_flight_time(length: float, vehicle: Vehicle, altitude: float = 0.0) -> float:
+    """A lower bound (s) of :func:`flight_time` for any path of ``length`` metres flown at
+    ``altitude`` (m): the whole length at cruise speed (a run from rest to rest never beats
+    it), no yaw, and the take-off and landing."""
+    return length / vehicle.speed + 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed
+
+
 def flight_times(
     points: np.ndarray, groups: np.ndarray, vehicle: Vehicle, altitude: float
 ) -> tuple[np.ndarray, np.ndarray]:

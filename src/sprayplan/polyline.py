@@ -48,6 +48,12 @@ def cyclic_previous(values: np.ndarray) -> np.ndarray:
     return np.concatenate((values[-1:], values[:-1]))
 
 
+def signed_area(ring: np.ndarray) -> float:
+    """Signed area (m²) of an open vertex ring ``(n, 2)``: positive counter-clockwise."""
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * float(np.dot(x, cyclic_next(y)) - np.dot(cyclic_next(x), y))
+
+
 def segment_lengths(points: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.diff(np.asarray(points, float), axis=0), axis=1)
 
@@ -96,8 +102,9 @@ class PathBuilder:
 
     def build(self) -> tuple[np.ndarray, np.ndarray]:
         """Waypoints ``(N, 2)`` and spray flags ``(N - 1,)``, zero-length segments removed."""
-        points, spray, _ = self.build_profile()
-        return points, spray
+        points = np.concatenate(self._points)
+        spray = np.concatenate(self._spray) if self._spray else np.empty(0, bool)
+        return drop_zero_segments(points, spray)
 
     def build_profile(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Waypoints, spray flags and altitudes ``(N,)`` (NaN: nominal); segments that

@@ -17,7 +17,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .field import polygons_of
-from .polyline import cyclic_next, cyclic_previous
+from .polyline import cyclic_next, cyclic_previous, signed_area
 
 QUAD_SEGS = 16
 """Segments per quarter circle in every buffer, so that areas compare like with like."""
@@ -187,10 +187,9 @@ def erode(polygon: BaseGeometry, radius: float) -> BaseGeometry:
         exact = convex_offset(np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1], radius)
         if len(exact) < 3:
             return Polygon()
-        exact_polygon = Polygon(exact)
-        if isinstance(eroded, Polygon) and eroded.is_valid and eroded.area >= 0.99 * exact_polygon.area:
+        if isinstance(eroded, Polygon) and eroded.is_valid and eroded.area >= 0.99 * signed_area(exact):
             return eroded
-        return exact_polygon
+        return Polygon(exact)
     return _deep_enough(polygon, radius)
 
 

@@ -143,25 +143,30 @@ def frontier_body(
     to the next along the boundary on the side where it ends. ENU ``(M, 2)``."""
     found = chords(ring, frame, offsets)
     lo, hi = found.points()
+    count = len(offsets)
+    if count == 0:
+        return np.empty((0, 2))
     uv = frame.to_frame(ring)
     hi_chain, lo_chain = side_chains(uv)
     tol = 1e-9 * max(float(np.ptp(uv, axis=0).max()), 1.0)
-    chain_v = {True: uv[hi_chain, 1], False: uv[lo_chain, 1]}
-    chain_xy = {True: ring[hi_chain], False: ring[lo_chain]}
-    pieces = []
-    forward = first_forward
-    last = len(offsets) - 1
-    for k in range(len(offsets)):
-        pieces.append(np.stack([lo[k], hi[k]] if forward else [hi[k], lo[k]]))
-        if k < last:
-            side = forward  # ends on the high-u side when flown forward
-            v = chain_v[side]
-            a = np.searchsorted(v, offsets[k] + tol, side="right")
-            b = np.searchsorted(v, offsets[k + 1] - tol, side="left")
-            if b > a:
-                pieces.append(chain_xy[side][a:b])
-        forward = not forward
-    return np.concatenate(pieces) if pieces else np.empty((0, 2))
+    forward = (np.arange(count) % 2 == 0) == first_forward  # line flown from its low-u end
+    # after line k the join walks the chain on the side where the line ends, passing the
+    # chain's vertices strictly between the two lines' offsets
+    turns = forward[:-1]
+    first_on = [np.searchsorted(uv[c, 1], offsets[:-1] + tol, side="right") for c in (hi_chain, lo_chain)]
+    past_on = [np.searchsorted(uv[c, 1], offsets[1:] - tol, side="left") for c in (hi_chain, lo_chain)]
+    first = np.where(turns, *first_on)
+    passed = np.maximum(np.where(turns, *past_on) - first, 0)
+    # one index into [entries, exits, high-u chain, low-u chain] per body point
+    chain_start = np.where(turns, 2 * count, 2 * count + len(hi_chain)) + first
+    sizes = 2 + np.append(passed, 0)
+    line = np.repeat(np.arange(count), sizes)
+    place = np.arange(len(line)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    chain_index = np.append(chain_start, 0)[line] + place - 2
+    index = np.where(place == 0, line, np.where(place == 1, count + line, chain_index))
+    entries, exits = np.where(forward[:, None], lo, hi), np.where(forward[:, None], hi, lo)
+    pool = np.concatenate([entries, exits, ring[hi_chain], ring[lo_chain]])
+    return pool[index]
 
 
 def covering_segments(
@@ -183,8 +188,9 @@ def covering_segments(
     half = spacing / 2.0
     low = np.clip(offsets - half, v_min, v_max)
     high = np.clip(offsets + half, v_min, v_max)
-    lower, upper = chords(ring, frame, low), chords(ring, frame, high)
-    u_cand = [lower.u_lo, lower.u_hi, upper.u_lo, upper.u_hi]
+    both = chords(ring, frame, np.concatenate([low, high]))
+    count = len(offsets)
+    u_cand = [both.u_lo[:count], both.u_hi[:count], both.u_lo[count:], both.u_hi[count:]]
     v_cand = [low, low, high, high]
     inside = (uv[None, :, 1] >= low[:, None]) & (uv[None, :, 1] <= high[:, None])
     # columns: the four chord ends, then every vertex (masked outside its strip)
@@ -219,22 +225,24 @@ class FrontierSweeps:
     exact: np.ndarray  # (C,) bool: False where a chord is too short for the closed forms
 
 
-def _chain_crossings(ring, normal, start, count, level, rising):
+def _chain_crossings(ring, base, normal, start, count, level):
     """Vectorised bisection along ring chains: for chain ``j`` (vertices ``start[j] + m``,
-    ``m = 0..count[j]``, heights ``normal[j] . (x - base)`` monotone) the segment where the
+    ``m = 0..count[j]``, heights ``normal[j] . (x - base[j])`` rising) the segment where the
     height passes ``level[j]``: the index of its first vertex and the crossing point."""
     n = len(ring)
     lo = np.zeros(len(start), int)
     hi = np.asarray(count, int).copy()
 
     def height(m):
-        return np.einsum("ij,ij->i", normal[1], ring[(start + m) % n] - normal[0])
+        x = ring[(start + m) % n] - base
+        return normal[:, 0] * x[:, 0] + normal[:, 1] * x[:, 1]
 
-    while np.any(hi - lo > 1):
+    for _ in range(int(hi.max(initial=1)).bit_length()):  # halves every gap hi - lo down to 1
+        open_ = hi - lo > 1
         mid = (lo + hi) // 2
-        below = height(mid) < level if rising else height(mid) > level
-        lo = np.where(below & (hi - lo > 1), mid, lo)
-        hi = np.where(~below & (hi - lo > 1), mid, hi)
+        below = height(mid) < level
+        lo = np.where(below & open_, mid, lo)
+        hi = np.where(~below & open_, mid, hi)
     a, b = (start + lo) % n, (start + hi) % n
     ha, hb = height(lo), height(hi)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -272,10 +280,19 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     k = np.arange(len(edge)) - starts[edge]
     level = spacing / 2.0 + spacing * k
-    frame = (ring[edge], normal[edge])
     # the high-u chain runs from the edge's end up to the apex, the low-u chain down from it
-    hi_seg, hi_point = _chain_crossings(ring, frame, edge + 1, (apex[edge] - edge - 1) % n, level, True)
-    lo_seg, lo_point = _chain_crossings(ring, frame, apex[edge], (edge - apex[edge]) % n, level, False)
+    # (its heights fall: negated, both chains are searched in one pass)
+    rows = len(edge)
+    segments, points = _chain_crossings(
+        ring,
+        np.tile(ring[edge], (2, 1)),
+        np.concatenate([normal[edge], -normal[edge]]),
+        np.concatenate([edge + 1, apex[edge]]),
+        np.concatenate([(apex[edge] - edge - 1) % n, (edge - apex[edge]) % n]),
+        np.concatenate([level, -level]),
+    )
+    hi_seg, lo_seg = segments[:rows], segments[rows:]
+    hi_point, lo_point = points[:rows], points[rows:]
     cumulative = np.concatenate([[0.0], np.cumsum(np.hypot(*(following - ring).T))])
     perimeter = float(cumulative[-1])
     hi_s = cumulative[hi_seg] + np.hypot(*(hi_point - ring[hi_seg]).T)
@@ -305,13 +322,15 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
         )
 
     def interleave(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.stack([a, b], axis=1).reshape(-1, *a.shape[1:])
+        both = np.empty((2 * len(a), *a.shape[1:]), a.dtype)
+        both[0::2], both[1::2] = a, b
+        return both
 
     fields = [interleave(a, b) for a, b in zip(*columns, strict=True)]
     lines = np.repeat(counts[swept], 2)
     return FrontierSweeps(
         np.repeat(swept, 2),
-        np.tile([True, False], len(swept)),
+        np.arange(2 * len(swept)) % 2 == 0,
         lines,
         *fields[:6],
         fields[6],

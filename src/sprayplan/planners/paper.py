@@ -20,19 +20,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..calipers import edge_antipodes, edge_heights
 from ..flight import turn_cost
-from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe
+from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length
 from ..region import convex_ring
 from ..ring import Ring
-from ..sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets
+from ..sweep import FrontierSweeps, edge_frame, frontier_body, frontier_sweeps
 from .base import PlanRequest, Route, register
 
 
-def closed_tour(ring: Ring, point: np.ndarray, ccw: bool) -> np.ndarray:
-    """Once round the ring from ``point`` (on the ring) back to it: ``(m, 2)``."""
-    s, foot = ring.nearest(point)
-    return np.vstack([foot, ring.walk(s, None, ccw), foot])
+def closed_tour(ring: Ring, s: float, ccw: bool) -> np.ndarray:
+    """Once round the ring from arc length ``s`` back to it: ``(n + 2, 2)`` (a vertex at
+    ``s`` repeats the start: a step of no length)."""
+    return ring.loops(np.array([s]), ccw)[0]
 
 
 def _assemble(start, body, tour, end) -> tuple[np.ndarray, np.ndarray]:
@@ -44,10 +43,12 @@ def _assemble(start, body, tour, end) -> tuple[np.ndarray, np.ndarray]:
     return path.build()
 
 
-def _body(vertices: np.ndarray, radius: float, edge: int, first_forward: bool, reverse: bool) -> np.ndarray:
-    apex = edge_antipodes(vertices)[edge]
-    offsets = spaced_offsets(float(edge_heights(vertices, edge, apex)), 2.0 * radius)
-    body = dedupe(frontier_body(vertices, edge_frame(vertices, edge), offsets, first_forward))
+def _body(vertices: np.ndarray, radius: float, sweeps: FrontierSweeps, row: int, reverse: bool) -> np.ndarray:
+    """The sweep body of row ``row`` of ``sweeps``, flown backwards when ``reverse``."""
+    spacing = 2.0 * radius
+    offsets = spacing / 2.0 + spacing * np.arange(int(sweeps.lines[row]))
+    frame = edge_frame(vertices, int(sweeps.edge[row]))
+    body = dedupe(frontier_body(vertices, frame, offsets, bool(sweeps.first_forward[row])))
     return body[::-1] if reverse else body
 
 
@@ -78,6 +79,7 @@ class _Candidates:
     second: np.ndarray
     before_foot: np.ndarray  # the body's point before its end
     foot: np.ndarray  # its end, where the closing tour starts and ends
+    foot_s: np.ndarray  # the end's arc length on the ring
     tour_first: np.ndarray
     tour_last: np.ndarray
     tour_turning: np.ndarray
@@ -114,6 +116,7 @@ def _candidates(ring: Ring, sweeps) -> _Candidates:
         second,
         before_foot,
         foot,
+        foot_s,
         vertices[first],
         vertices[last],
         2.0 * np.pi - skipped,
@@ -122,20 +125,37 @@ def _candidates(ring: Ring, sweeps) -> _Candidates:
     )
 
 
-def shortest_frontier_route(vertices: np.ndarray, radius: float, s: np.ndarray, e: np.ndarray):
-    """The shortest of the paper's candidate routes (waypoints, spray flags): no route the
-    paper's planner can choose is shorter."""
-    ring = Ring(vertices)
-    sweeps = frontier_sweeps(vertices, radius)
-    if len(sweeps.edge) == 0:
-        body = tour_only(ring, s)
-        return _assemble(s, body, closed_tour(ring, body[-1], True), e)
-    c = _candidates(ring, sweeps)
-    length = np.hypot(*(c.head - s).T) + c.length + ring.perimeter + np.hypot(*(c.foot - e).T)
-    k = int(np.argmin(length))
-    edge, first_forward = int(sweeps.edge[c.row[k]]), bool(sweeps.first_forward[c.row[k]])
-    body = _body(vertices, radius, edge, first_forward, bool(c.reverse[k]))
-    return _assemble(s, body, closed_tour(ring, body[-1], True), e)
+class ShortestFrontierRoute:
+    """The shortest of the paper's candidate routes from ``s`` to ``e`` (m) over the convex
+    ring ``vertices``: no route the paper's planner can choose is shorter. Its ``length``
+    (m) is known in closed form before :meth:`build` makes it (waypoints, spray flags)."""
+
+    def __init__(self, vertices: np.ndarray, radius: float, s: np.ndarray, e: np.ndarray) -> None:
+        self._ring = ring = Ring(vertices)
+        self._args = (vertices, radius, s, e)
+        self._sweeps = sweeps = frontier_sweeps(vertices, radius)
+        self._built: tuple[np.ndarray, np.ndarray] | None = None
+        if len(sweeps.edge):
+            c = self._candidates = _candidates(ring, sweeps)
+            lengths = np.hypot(*(c.head - s).T) + c.length + ring.perimeter + np.hypot(*(c.foot - e).T)
+            self._best = int(np.argmin(lengths))
+        if len(sweeps.edge) and sweeps.exact.all():
+            self.length = float(lengths[self._best])
+        else:  # no line, or a chord too short for the closed forms: measure the route
+            self.length = path_length(self.build()[0])
+
+    def build(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._built is None:
+            vertices, radius, s, e = self._args
+            ring = self._ring
+            if len(self._sweeps.edge) == 0:
+                body = tour_only(ring, s)
+                self._built = _assemble(s, body, closed_tour(ring, ring.nearest(s)[0], True), e)
+            else:
+                c, k = self._candidates, self._best
+                body = _body(vertices, radius, self._sweeps, int(c.row[k]), bool(c.reverse[k]))
+                self._built = _assemble(s, body, closed_tour(ring, c.foot_s[k], True), e)
+        return self._built
 
 
 @register("paper", convex_only=True)
@@ -156,7 +176,7 @@ def plan_paper(request: PlanRequest) -> Route:
     notes: tuple[str, ...] = ()
     if len(sweeps.edge) == 0:
         body = tour_only(ring, s)
-        tours = [closed_tour(ring, body[0], ccw) for ccw in (True, False)]
+        tours = [closed_tour(ring, ring.nearest(s)[0], ccw) for ccw in (True, False)]
         tour = min(tours, key=lambda t: cost(np.vstack([s, t, e])))
         notes = ("eroded field narrower than half a line spacing: covered by the frontier tour",)
         edge = -1
@@ -177,15 +197,12 @@ def plan_paper(request: PlanRequest) -> Route:
         )
         inexact = ~sweeps.exact[c.row]
         for k in np.flatnonzero(inexact):  # a chord too short for the closed forms: build it
-            row = c.row[k]
-            b = _body(
-                vertices, radius, int(sweeps.edge[row]), bool(sweeps.first_forward[row]), bool(c.reverse[k])
-            )
-            tour = closed_tour(ring, b[-1], bool(c.ccw[k]))
+            b = _body(vertices, radius, sweeps, int(c.row[k]), bool(c.reverse[k]))
+            tour = closed_tour(ring, c.foot_s[k], bool(c.ccw[k]))
             total[k] = cost(np.vstack([s, b, tour, e]))
         k = int(np.argmin(total))
         edge = int(sweeps.edge[c.row[k]])
-        body = _body(vertices, radius, edge, bool(sweeps.first_forward[c.row[k]]), bool(c.reverse[k]))
-        tour = closed_tour(ring, body[-1], bool(c.ccw[k]))
+        body = _body(vertices, radius, sweeps, int(c.row[k]), bool(c.reverse[k]))
+        tour = closed_tour(ring, c.foot_s[k], bool(c.ccw[k]))
     points, spray = _assemble(s, body, tour, e)
     return Route(points, spray, notes, {"direction_edge": edge, "eroded_vertices": len(vertices)})

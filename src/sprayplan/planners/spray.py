@@ -48,16 +48,16 @@ from shapely.geometry import LineString, Polygon
 from ..calipers import extents
 from ..errors import FootprintTooLargeError, InputError
 from ..field import Field
-from ..flight import Vehicle, flight_time, flight_times
+from ..flight import Vehicle, flight_time, flight_times, least_flight_time
 from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, cyclic_next, path_length
+from ..polyline import PathBuilder, cyclic_next, path_length, signed_area
 from ..region import convex_ring, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, covering_segments, even_offsets, frontier_body, spaced_offsets
 from .base import PlanRequest, Route, register
 from .cells import plan_general
 from .common import Pass, passes, sweep_variants
-from .paper import shortest_frontier_route
+from .paper import ShortestFrontierRoute
 
 COMPLETIONS = ("ring", "dry-walk")
 UNIFORM_ELLIPSE_ANGLES = 24  # candidate headings for an elliptical footprint, plus the field's edges
@@ -272,7 +272,7 @@ def line_direction_estimates(
     width = np.maximum(high - low, 1e-12)
     lines = np.maximum(1, np.ceil(width / (2.0 * radius) - 1e-9))
     spacing = width / lines
-    area = abs(_shoelace(m2))
+    area = abs(signed_area(m2))
     along = area / spacing / vehicle.speed + lines * vehicle.speed / vehicle.acceleration
     joins = (lines - 1) * (2.0 * np.sqrt(spacing / vehicle.acceleration) + math.pi / vehicle.yaw_rate)
     return along + joins
@@ -292,11 +292,6 @@ def promising_directions(
     return [angles[k] for k in keep]
 
 
-def _shoelace(ring: np.ndarray) -> float:
-    x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(x @ cyclic_next(y) - cyclic_next(x) @ y)
-
-
 @dataclass(frozen=True)
 class RingChoice:
     """What rebuilds a timed ring-and-lines route: its line direction (rad, in the plane),
@@ -310,47 +305,92 @@ class RingChoice:
     s_x: float
 
 
-def timed_ring_routes(regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float):
-    """Every ring-and-lines route over ``angles`` timed at once, without building them:
-    ``[(flight time s, length m, RingChoice)]``; the routes are those of
-    :func:`ring_routes` without corner passes, their times :func:`flight_time`'s.
+@dataclass(frozen=True, eq=False)
+class TimedRoutes:
+    """Ring-and-lines routes timed without being built, one entry per route: flight time
+    (s), length (m), and what rebuilds it (see :meth:`choice`): line direction (rad, in the
+    plane), index into :func:`~.common.sweep_variants`, ring first, ring direction, entry
+    (arc length)."""
+
+    times: np.ndarray
+    lengths: np.ndarray
+    angle: np.ndarray
+    variant: np.ndarray
+    ring_first: np.ndarray
+    ccw: np.ndarray
+    entry: np.ndarray
+
+    def choice(self, k: int) -> RingChoice:
+        reverse, first_forward = list(sweep_variants())[int(self.variant[k])]
+        return RingChoice(
+            float(self.angle[k]),
+            reverse,
+            first_forward,
+            bool(self.ring_first[k]),
+            bool(self.ccw[k]),
+            float(self.entry[k]),
+        )
+
+    def __iter__(self):
+        for k, (time, length) in enumerate(zip(self.times.tolist(), self.lengths.tolist(), strict=True)):
+            yield time, length, self.choice(k)
+
+
+def _line_sequences(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The lines' ends in flight order for each of the four sweep variants: ``(4, 2 L, 2)``."""
+    count = len(lo)
+    forward_order = np.arange(count)
+    orders, forwards = [], []
+    for reverse, first_forward in sweep_variants():
+        orders.append(forward_order[::-1] if reverse else forward_order)
+        forwards.append((forward_order % 2 == 0) == first_forward)
+    order, forward = np.array(orders), np.array(forwards)[..., None]
+    entry = np.where(forward, lo[order], hi[order])
+    exit_ = np.where(forward, hi[order], lo[order])
+    return np.stack([entry, exit_], axis=2).reshape(4, 2 * count, 2)
+
+
+def timed_ring_routes(
+    regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float
+) -> TimedRoutes:
+    """Every ring-and-lines route over ``angles`` timed at once, without building them; the
+    routes are those of :func:`ring_routes` without corner passes, their times
+    :func:`flight_time`'s.
 
     Per direction the sixteen routes (four ways through the lines, ring first or last, two
-    ring directions) have the same number of points, so they are laid out as one array."""
+    ring directions) have the same number of points, so they are laid out as one array; the
+    ring's entries and loops are found for all directions in one pass."""
     ring = regions.ring
-    start, end = np.reshape(s, (1, 1, 2)), np.reshape(e, (1, 1, 2))
-    blocks, choices = [], []
-    for angle in angles:
-        lo, hi, _ = interior_lines(regions.m2, angle, plane.radius)
-        variants = list(sweep_variants())
-        sequences = []
-        for reverse, first_forward in variants:
-            order = np.arange(len(lo))[::-1] if reverse else np.arange(len(lo))
-            forward = ((np.arange(len(lo)) % 2 == 0) == first_forward)[:, None]
-            entry, exit_ = np.where(forward, lo[order], hi[order]), np.where(forward, hi[order], lo[order])
-            sequences.append(np.stack([entry, exit_], axis=1).reshape(-1, 2))
-        sequences = np.array(sequences)  # (4, 2 L, 2)
-        # where the ring is entered: on the way from the start to the first line (ring first)
-        # or from the last line to the end (ring last), per variant
-        froms = np.stack([np.broadcast_to(s, (4, 2)), sequences[:, -1]], axis=1).reshape(-1, 2)
-        tos = np.stack([sequences[:, 0], np.broadcast_to(e, (4, 2))], axis=1).reshape(-1, 2)
-        s_x, _ = ring.best_waypoints(froms, tos)  # (8,): variant k, ring first 2k, last 2k + 1
-        s_x = s_x.reshape(4, 2)
+    sequences = [_line_sequences(*interior_lines(regions.m2, angle, plane.radius)[:2]) for angle in angles]
+    # where the ring is entered: on the way from the start to the first line (ring first)
+    # or from the last line to the end (ring last); rows: direction, variant, first/last
+    froms = np.concatenate([np.stack([np.broadcast_to(s, (4, 2)), q[:, -1]], axis=1) for q in sequences])
+    tos = np.concatenate([np.stack([q[:, 0], np.broadcast_to(e, (4, 2))], axis=1) for q in sequences])
+    entry, _ = ring.best_waypoints(froms.reshape(-1, 2), tos.reshape(-1, 2))
+    entry = entry.reshape(len(angles), 4, 2)
+    loops = {ccw: ring.loops(entry.reshape(-1), ccw).reshape(*entry.shape, -1, 2) for ccw in (True, False)}
+    heads = np.broadcast_to(np.reshape(s, (1, 1, 2)), (4, 1, 2))
+    tails = np.broadcast_to(np.reshape(e, (1, 1, 2)), (4, 1, 2))
+    blocks = []
+    for a, lines in enumerate(sequences):
         for ccw in (True, False):
-            loops = ring.loops(s_x.reshape(-1), ccw).reshape(4, 2, -1, 2)
-            heads = np.broadcast_to(start, (4, 1, 2))
-            tails = np.broadcast_to(end, (4, 1, 2))
-            first = np.concatenate([heads, loops[:, 0], sequences, tails], axis=1)
-            last = np.concatenate([heads, sequences, loops[:, 1], tails], axis=1)
-            for ring_first, routes in ((True, first), (False, last)):
-                blocks.append(routes)
-                for k, (reverse, first_forward) in enumerate(variants):
-                    entry_s = float(s_x[k, 0 if ring_first else 1])
-                    choices.append(RingChoice(angle, reverse, first_forward, ring_first, ccw, entry_s))
-    sizes = np.concatenate([np.full(len(b), b.shape[1]) for b in blocks])
+            blocks.append(np.concatenate([heads, loops[ccw][a, :, 0], lines, tails], axis=1))
+            blocks.append(np.concatenate([heads, lines, loops[ccw][a, :, 1], tails], axis=1))
+    sizes = np.repeat([b.shape[1] for b in blocks], 4)
     points = apply_points(plane.from_plane, np.concatenate([b.reshape(-1, 2) for b in blocks]))
     times, lengths = flight_times(points, np.repeat(np.arange(len(sizes)), sizes), vehicle, altitude)
-    return list(zip(times.tolist(), lengths.tolist(), choices, strict=True))
+    # route order: direction, ring direction (ccw first), ring first then last, variant
+    shape = (len(angles), 2, 2, 4)
+    direction, ccw_index, last_index, variant = np.indices(shape).reshape(4, -1)
+    return TimedRoutes(
+        times,
+        lengths,
+        np.asarray(angles, float)[direction],
+        variant,
+        last_index == 0,
+        ccw_index == 0,
+        entry[direction, variant, last_index],
+    )
 
 
 def build_ring_choice(regions: Regions, choice: RingChoice, s, e, levels: Levels, radius: float):
@@ -544,8 +584,9 @@ def plan_spray(request: PlanRequest) -> Route:
         if completion == "ring" and not detours and len(regions.m2):
             chosen = promising_directions(regions.m2, len(regions.m1), angles, plane.radius, request.vehicle)
             timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
-            for cost, length, choice in timed:
-                candidates.append((cost, length, (regions, choice, s, e, plane)))
+            costs = zip(timed.times.tolist(), timed.lengths.tolist(), strict=True)
+            for k, (cost, length) in enumerate(costs):
+                candidates.append((cost, length, (regions, timed, k, s, e, plane)))
         else:
             for points, spray, altitudes, details in routes(
                 regions, angles, s, e, detours, levels, plane.radius
@@ -558,17 +599,22 @@ def plan_spray(request: PlanRequest) -> Route:
                 )
         if completion == "ring" and plane.heading is None and not detours:
             # the paper's own route structure bounds the length: never fly further than it
-            points, spray = shortest_frontier_route(regions.m1, plane.radius, s, e)
-            bound = path_length(points)
-            cost = flight_time(points, request.vehicle, request.altitude).total
-            details = {"lines": None, "direction": None, "ring_first": None, "design": "frontier"}
-            payload = (points, spray, np.full(len(points), np.nan), details, plane, 0)
-            candidates = [c for c in candidates if c[1] <= bound * (1.0 + 1e-12)] + [(cost, bound, payload)]
+            frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e)
+            candidates = [c for c in candidates if c[1] <= frontier.length * (1.0 + 1e-12)]
+            fastest = min((c[0] for c in candidates), default=math.inf)
+            # it is the longest candidate left, so it is flown only if it is the fastest
+            if least_flight_time(frontier.length, request.vehicle, request.altitude) < fastest:
+                points, spray = frontier.build()
+                cost = flight_time(points, request.vehicle, request.altitude).total
+                details = {"lines": None, "direction": None, "ring_first": None, "design": "frontier"}
+                payload = (points, spray, np.full(len(points), np.nan), details, plane, 0)
+                candidates.append((cost, path_length(points), payload))
     fastest = min(c[0] for c in candidates)
     near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
     payload = min(near, key=lambda c: (c[1], c[0]))[2]
-    if isinstance(payload[1], RingChoice):
-        regions, choice, s, e, plane = payload
+    if isinstance(payload[1], TimedRoutes):
+        regions, timed, k, s, e, plane = payload
+        choice = timed.choice(k)
         points, spray, altitudes, details = build_ring_choice(regions, choice, s, e, levels, plane.radius)
         payload = (apply_points(plane.from_plane, points), spray, altitudes, details, plane, 0)
     real, spray, altitudes, details, plane, corners = payload
