@@ -61,7 +61,8 @@ def test_waypoints_file_reads_back_in_pymavlink(tmp_path, court_plan):
     assert items[0].frame == mavlink.MAV_FRAME_GLOBAL and items[1].command == mavlink.MAV_CMD_NAV_TAKEOFF
     assert items[2].command == mavlink.MAV_CMD_DO_CHANGE_SPEED and items[2].param2 == court_plan.speed
     assert items[-1].command == mavlink.MAV_CMD_NAV_LAND
-    assert (items[-1].x, items[-1].y) == (items[-3].x, items[-3].y)  # straight down at the end
+    last_waypoint = [i for i in items[:-1] if i.command == NAV][-1]
+    assert (items[-1].x, items[-1].y) == (last_waypoint.x, last_waypoint.y)  # straight down at the end
     # every plan waypoint is a position item, in order, at its altitude above home
     positions = [i for i in items[1:] if i.command in (NAV, mavlink.MAV_CMD_NAV_TAKEOFF)]
     latlon = court_plan.field.to_geodetic(court_plan.waypoints)
@@ -73,7 +74,10 @@ def test_waypoints_file_reads_back_in_pymavlink(tmp_path, court_plan):
 def test_sprayer_on_exactly_along_spray_legs(tmp_path, court_plan):
     items = _load(export(court_plan, tmp_path / "m.waypoints"))
     assert _sprayer_state_per_leg(items) == court_plan.spray.tolist()
-    assert not court_plan.spray[0]  # the leg from the take-off point is a transit
+    # never sprayed while climbing: the sprayer first comes on after the take-off
+    takeoff = next(k for k, i in enumerate(items) if i.command == mavlink.MAV_CMD_NAV_TAKEOFF)
+    first_on = next(k for k, i in enumerate(items) if i.command == SPRAYER and i.param1 > 0)
+    assert first_on > takeoff
 
 
 def test_geodetic_round_trip_within_a_centimetre(tmp_path, court_plan):

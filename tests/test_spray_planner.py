@@ -4,11 +4,13 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import assume, given
 from hypothesis import strategies as st
-from shapely.geometry import Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 import sprayplan
+from sprayplan import sweep
 from sprayplan.evaluate import evaluate, excursion
 from sprayplan.field import Field
 from sprayplan.flight import Vehicle, flight_time
@@ -16,7 +18,7 @@ from sprayplan.footprint import GroundFootprint
 from sprayplan.footprint import erode as erode_by
 from sprayplan.planners import spray
 from sprayplan.polyline import path_length
-from sprayplan.region import erode
+from sprayplan.region import convex_ring, erode
 from sprayplan.sprinkler import Paraboloid
 
 from .conftest import convex_polygons, fields_and_radii
@@ -182,3 +184,52 @@ def plan_with_every_direction(polygon, radius):
         return sprayplan.plan(polygon, radius=radius)
     finally:
         spray.EXACT_DIRECTIONS, spray.EXACT_POINTS = kept
+
+
+@given(
+    convex_polygons(max_vertices=30),
+    st.floats(0.5, 20.0),
+    st.lists(st.floats(0.0, 3.2), min_size=1, max_size=6),
+)
+def test_even_covering_lines_wet_the_whole_polygon_in_every_direction(polygon, radius, angles):
+    ring = convex_ring(polygon)
+    lo, hi, counts, spacing = sweep.even_covering_lines(ring, np.array(angles), radius)
+    assert counts.sum() == len(lo) == len(hi)
+    assert np.all(spacing <= 2.0 * radius * (1 + 1e-9))
+    first = np.cumsum(counts) - counts
+    for a, angle in enumerate(angles):
+        rows = slice(first[a], first[a] + counts[a])
+        # a buffer's polygon lies inside its disc by at most r (1 - cos(pi / 256)) < 1e-4 r
+        ends = zip(lo[rows], hi[rows], strict=True)
+        discs = [LineString([p, q]) if np.any(p != q) else Point(p) for p, q in ends]
+        wet = shapely.union_all([shapely.buffer(d, radius * (1 + 1e-4), quad_segs=64) for d in discs])
+        assert polygon.difference(wet).area <= 1e-9 * polygon.area
+        across = lo[rows] @ np.array([-math.sin(angle), math.cos(angle)])
+        assert np.allclose(np.diff(across), spacing[a], rtol=1e-9, atol=1e-9 * (1 + np.abs(across).max()))
+
+
+@given(
+    convex_polygons(max_vertices=30),
+    st.floats(0.5, 20.0),
+    st.lists(st.floats(0.0, 3.2), min_size=1, max_size=6),
+)
+def test_even_covering_lines_do_not_depend_on_how_many_rows_are_held_at_once(polygon, radius, angles):
+    ring = convex_ring(polygon)
+    at_once = sweep.even_covering_lines(ring, np.array(angles), radius)
+    kept = sweep.SPAN_BATCH
+    sweep.SPAN_BATCH = len(ring)  # one line at a time
+    try:
+        one_by_one = sweep.even_covering_lines(ring, np.array(angles), radius)
+    finally:
+        sweep.SPAN_BATCH = kept
+    for x, y in zip(at_once, one_by_one, strict=True):
+        assert np.array_equal(x, y)
+
+
+def test_of_equally_long_routes_the_faster_is_flown():
+    from sprayplan.planners.common import pick_route
+
+    mirror = 100.0 * (1 + 1e-15)  # a route and its mirror image: the same length but for rounding
+    assert pick_route([(50.0, mirror, "slow"), (49.7, 100.0 * (1 + 3e-15), "fast")])[2] == "fast"
+    assert pick_route([(50.0, 99.0, "short"), (49.7, 100.0, "long")])[2] == "short"
+    assert pick_route([(60.0, 99.0, "short but slow"), (49.7, 100.0, "long")])[2] == "long"

@@ -67,28 +67,35 @@ class Chords:
         return self.u_hi - self.u_lo
 
 
-def chords(ring: np.ndarray, frame: SweepFrame, offsets: np.ndarray) -> Chords:
-    """Intersect the lines ``v = offsets`` with a convex ``ring``, vectorised over edges."""
-    offsets = np.asarray(offsets, float)
-    uv = frame.to_frame(ring)
+def _crossings(uv: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Where each line ``v = offsets[k]`` crosses a convex ring given in its own frame,
+    ``uv`` ``(K, n, 2)`` (or ``(1, n, 2)``, one frame for all): the lowest and highest ``u``
+    and the edges they lie on (``-1`` where the line misses the ring)."""
     a = uv
-    b = cyclic_next(uv)
-    dv = b[:, 1] - a[:, 1]
+    b = np.concatenate((uv[:, 1:], uv[:, :1]), axis=1)
+    dv = b[..., 1] - a[..., 1]
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = (offsets[:, None] - a[None, :, 1]) / dv[None, :]
-    hit = (dv[None, :] != 0) & (t >= 0.0) & (t <= 1.0)
-    u = a[None, :, 0] + t * (b[None, :, 0] - a[None, :, 0])
+        t = (offsets[:, None] - a[..., 1]) / dv
+    hit = (dv != 0) & (t >= 0.0) & (t <= 1.0)
+    u = a[..., 0] + t * (b[..., 0] - a[..., 0])
     u_lo_all = np.where(hit, u, np.inf)
     u_hi_all = np.where(hit, u, -np.inf)
     edge_lo = np.argmin(u_lo_all, axis=1)
     edge_hi = np.argmax(u_hi_all, axis=1)
     rows = np.arange(len(offsets))
-    u_lo = u_lo_all[rows, edge_lo]
-    u_hi = u_hi_all[rows, edge_hi]
     missed = ~hit.any(axis=1)
-    edge_lo = np.where(missed, -1, edge_lo)
-    edge_hi = np.where(missed, -1, edge_hi)
-    return Chords(frame, offsets, u_lo, u_hi, edge_lo, edge_hi)
+    return (
+        u_lo_all[rows, edge_lo],
+        u_hi_all[rows, edge_hi],
+        np.where(missed, -1, edge_lo),
+        np.where(missed, -1, edge_hi),
+    )
+
+
+def chords(ring: np.ndarray, frame: SweepFrame, offsets: np.ndarray) -> Chords:
+    """Intersect the lines ``v = offsets`` with a convex ``ring``, vectorised over edges."""
+    offsets = np.asarray(offsets, float)
+    return Chords(frame, offsets, *_crossings(frame.to_frame(ring)[None], offsets))
 
 
 def spaced_offsets(width: float, spacing: float) -> np.ndarray:
@@ -183,26 +190,68 @@ def covering_segments(
     chord ends.
     """
     offsets = np.asarray(offsets, float)
-    uv = frame.to_frame(ring)
-    v_min, v_max = float(uv[:, 1].min()), float(uv[:, 1].max())
+    return _covering_spans(frame.to_frame(ring)[None], offsets, np.full(len(offsets), spacing), radius)
+
+
+def _covering_spans(uv: np.ndarray, offsets: np.ndarray, spacing: np.ndarray, radius: float):
+    """:func:`covering_segments` for lines each in its own frame: the ring ``uv`` ``(K, n,
+    2)`` (or ``(1, n, 2)``) in line ``k``'s frame, its offset and its strip's width."""
+    v = uv[..., 1]
+    v_min, v_max = v.min(axis=1), v.max(axis=1)
     half = spacing / 2.0
     low = np.clip(offsets - half, v_min, v_max)
     high = np.clip(offsets + half, v_min, v_max)
-    both = chords(ring, frame, np.concatenate([low, high]))
     count = len(offsets)
-    u_cand = [both.u_lo[:count], both.u_hi[:count], both.u_lo[count:], both.u_hi[count:]]
+    both = uv if len(uv) == 1 else np.concatenate([uv, uv])
+    u_lo, u_hi, _, _ = _crossings(both, np.concatenate([low, high]))
+    u_cand = [u_lo[:count], u_hi[:count], u_lo[count:], u_hi[count:]]
     v_cand = [low, low, high, high]
-    inside = (uv[None, :, 1] >= low[:, None]) & (uv[None, :, 1] <= high[:, None])
+    inside = (v >= low[:, None]) & (v <= high[:, None])
     # columns: the four chord ends, then every vertex (masked outside its strip)
-    u_all = np.concatenate([np.column_stack(u_cand), np.broadcast_to(uv[:, 0], inside.shape)], axis=1)
-    v_all = np.concatenate([np.column_stack(v_cand), np.broadcast_to(uv[:, 1], inside.shape)], axis=1)
-    valid = np.concatenate([np.ones((len(offsets), 4), bool), inside], axis=1)
+    u_all = np.concatenate([np.column_stack(u_cand), np.broadcast_to(uv[..., 0], inside.shape)], axis=1)
+    v_all = np.concatenate([np.column_stack(v_cand), np.broadcast_to(v, inside.shape)], axis=1)
+    valid = np.concatenate([np.ones((count, 4), bool), inside], axis=1)
     reach = np.sqrt(np.maximum(radius * radius - (v_all - offsets[:, None]) ** 2, 0.0))
     u1 = np.where(valid, u_all - reach, -np.inf).max(axis=1)
     u0 = np.where(valid, u_all + reach, np.inf).min(axis=1)
     # where u0 > u1 a single point covers the strip: every centre in [u1, u0] does, so the
     # whole interval is returned as the segment (it keeps the sprayer moving)
     return np.minimum(u0, u1), np.maximum(u0, u1)
+
+
+SPAN_BATCH = 1_000_000
+"""Most line-by-vertex entries :func:`even_covering_lines` holds at once (about 8 MB per array)."""
+
+
+def even_covering_lines(
+    ring: np.ndarray, angles: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each direction ``angles[a]`` (rad), the fewest lines at a spacing of at most
+    ``2 radius`` spread evenly across the convex ``ring``, each cut to the covering segment
+    of its strip (:func:`covering_segments`): their ends at low and high ``u`` (ENU, ``(T,
+    2)`` each, direction after direction), the number of lines per direction and the
+    spacing (m) per direction."""
+    angles = np.asarray(angles, float)
+    frames = [SweepFrame((0.0, 0.0), float(angle)) for angle in angles]
+    uv = np.array([frame.to_frame(ring) for frame in frames])  # (A, n, 2)
+    v_min, v_max = uv[..., 1].min(axis=1), uv[..., 1].max(axis=1)
+    span = v_max - v_min
+    counts = np.maximum(1, np.ceil(span / (2.0 * radius) - 1e-9)).astype(int)
+    spacing = span / counts
+    direction = np.repeat(np.arange(len(angles)), counts)
+    k = np.arange(len(direction)) - np.repeat(np.cumsum(counts) - counts, counts)
+    offsets = v_min[direction] + (k + 0.5) * spacing[direction]
+    u0, u1 = np.empty(len(offsets)), np.empty(len(offsets))
+    rows_at_once = max(1, SPAN_BATCH // max(len(ring), 1))
+    for first in range(0, len(offsets), rows_at_once):
+        part = slice(first, first + rows_at_once)
+        u0[part], u1[part] = _covering_spans(
+            uv[direction[part]], offsets[part], spacing[direction[part]], radius
+        )
+    c, s = np.cos(angles)[direction], np.sin(angles)[direction]
+    lo = np.column_stack([u0 * c - offsets * s, u0 * s + offsets * c])
+    hi = np.column_stack([u1 * c - offsets * s, u1 * s + offsets * c])
+    return lo, hi, counts, spacing
 
 
 @dataclass(frozen=True)

@@ -54,10 +54,10 @@ from ..ring import Ring
 from ..sweep import SweepFrame, even_offsets
 from ..tour import Variant, order_tasks
 from .base import PlanRequest, Route
+from .common import pick_route
 
 DIRECTIONS = 4
 """Dominant edge directions of the region tried for the decomposition (and for each cell)."""
-TIME_TOLERANCE = 0.01
 RING_ENTRY_SEPARATION_M = 0.5
 """Candidate ring entries closer than this to one another are one candidate."""
 
@@ -572,7 +572,7 @@ def _best(
     vehicle: Vehicle,
     altitude: float,
 ) -> tuple[float, float, np.ndarray, np.ndarray, dict]:
-    """The fastest route of one piece (the shortest of those within ``TIME_TOLERANCE``),
+    """The fastest route of one piece (as :func:`~.common.pick_route` picks),
     with its time (s) and length (m) on the ground."""
     s_in, e_in = _inside_point(piece.free, start), _inside_point(piece.free, end)
     found = []
@@ -585,8 +585,7 @@ def _best(
             points, spray = np.vstack([points, end]), np.concatenate([spray, [False]])
         real = apply_points(plane.from_plane, points)
         found.append((flight_time(real, vehicle, altitude).total, path_length(real), real, spray, details))
-    fastest = min(f[0] for f in found)
-    return min((f for f in found if f[0] <= fastest * (1.0 + TIME_TOLERANCE)), key=lambda f: (f[1], f[0]))
+    return pick_route(found)
 
 
 def plan_general(request: PlanRequest, design: str = "best") -> Route:

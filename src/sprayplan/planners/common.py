@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +64,24 @@ def cheapest(candidates, cost) -> tuple:
         if value < best_cost:
             best, best_cost = candidate, value
     return best
+
+
+TIME_TOLERANCE = 0.01
+"""Routes within 1 % of the fastest count as equally fast (the flight model is not more exact
+than that) and the shortest of them is flown: it also sprays and carries less."""
+LENGTH_TIE = 1e-9
+"""Routes whose lengths differ by less than this fraction are equally long (a route and its
+mirror image differ by rounding only); of those the fastest is flown."""
+
+
+def pick_route(candidates: Sequence[tuple]) -> tuple:
+    """Of ``(time s, length m, ...)`` candidates, the shortest of those within
+    :data:`TIME_TOLERANCE` of the fastest, and of equally long ones the fastest (the first
+    of equals)."""
+    fastest = min(c[0] for c in candidates)
+    near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
+    shortest = min(c[1] for c in near)
+    return min((c for c in near if c[1] <= shortest * (1.0 + LENGTH_TIE)), key=lambda c: c[0])
 
 
 def by_length(points: np.ndarray) -> float:

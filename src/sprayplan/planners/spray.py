@@ -53,10 +53,10 @@ from ..footprint import GroundFootprint, apply, apply_points
 from ..polyline import PathBuilder, cyclic_next, path_length, signed_area
 from ..region import convex_ring, erode
 from ..ring import Ring
-from ..sweep import SweepFrame, covering_segments, even_offsets, frontier_body, spaced_offsets
+from ..sweep import SweepFrame, even_covering_lines, frontier_body, spaced_offsets
 from .base import PlanRequest, Route, register
 from .cells import plan_general
-from .common import Pass, passes, sweep_variants
+from .common import Pass, passes, pick_route, sweep_variants
 from .paper import ShortestFrontierRoute
 
 COMPLETIONS = ("ring", "dry-walk")
@@ -68,9 +68,6 @@ no more than keep the batch of routes (sixteen per direction, each as long as th
 the lines) within ``EXACT_POINTS`` points, at least two; the others are ranked out by
 :func:`line_direction_estimates`. On a ring of many short edges the directions differ little,
 so few need timing."""
-TIME_TOLERANCE = 0.01
-"""Routes within 1 % of the fastest count as equally fast (the flight model is not more exact
-than that) and the shortest of them is flown: it also sprays and carries less."""
 
 
 @dataclass(frozen=True)
@@ -124,14 +121,8 @@ def _unique_angles(angles: list[float]) -> list[float]:
 def interior_lines(m2: np.ndarray, angle: float, radius: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Evenly spaced covering segments over ``M''`` in direction ``angle``: their ends
     ``(L, 2)`` at low and high ``u``, and the spacing (m)."""
-    frame = SweepFrame((0.0, 0.0), angle)
-    v = frame.to_frame(m2)[:, 1]
-    offsets = even_offsets(float(v.min()), float(v.max()), 2.0 * radius)
-    spacing = (float(v.max()) - float(v.min())) / len(offsets)
-    u0, u1 = covering_segments(m2, frame, offsets, spacing, radius)
-    lo = frame.from_frame(np.column_stack([u0, offsets]))
-    hi = frame.from_frame(np.column_stack([u1, offsets]))
-    return lo, hi, spacing
+    lo, hi, _, spacing = even_covering_lines(m2, np.array([angle]), radius)
+    return lo, hi, float(spacing[0])
 
 
 def _corner_area(angle: float, radius: float) -> float:
@@ -361,7 +352,10 @@ def timed_ring_routes(
     ring directions) have the same number of points, so they are laid out as one array; the
     ring's entries and loops are found for all directions in one pass."""
     ring = regions.ring
-    sequences = [_line_sequences(*interior_lines(regions.m2, angle, plane.radius)[:2]) for angle in angles]
+    lo, hi, counts, _ = even_covering_lines(regions.m2, np.asarray(angles, float), plane.radius)
+    bounds = np.cumsum(counts)[:-1]
+    pairs = zip(np.split(lo, bounds), np.split(hi, bounds), strict=True)
+    sequences = [_line_sequences(low, high) for low, high in pairs]
     # where the ring is entered: on the way from the start to the first line (ring first)
     # or from the last line to the end (ring last); rows: direction, variant, first/last
     froms = np.concatenate([np.stack([np.broadcast_to(s, (4, 2)), q[:, -1]], axis=1) for q in sequences])
@@ -609,9 +603,7 @@ def plan_spray(request: PlanRequest) -> Route:
                 details = {"lines": None, "direction": None, "ring_first": None, "design": "frontier"}
                 payload = (points, spray, np.full(len(points), np.nan), details, plane, 0)
                 candidates.append((cost, path_length(points), payload))
-    fastest = min(c[0] for c in candidates)
-    near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
-    payload = min(near, key=lambda c: (c[1], c[0]))[2]
+    payload = pick_route(candidates)[2]
     if isinstance(payload[1], TimedRoutes):
         regions, timed, k, s, e, plane = payload
         choice = timed.choice(k)
