@@ -7,11 +7,12 @@ with growth exponents, peak memory and, when installed, the opencoverage peer.
 
 Fields: regular n-gons of radius 50 m (circle-like, fixed size) at r = 5 m for the vertex
 sweep; regular octagons of radius ``lines x r`` at r = 1 m for the line sweep (about
-``lines`` flight lines). Each figure is the median of ``--repeats`` planning calls (the
-call alone: validation, erosion, search and the path), with the interquartile range as
-the spread. The growth exponent is the slope of log(time) against log(size) over sizes
-from 20 up. Peak memory is Python's (tracemalloc, numpy's arrays included; GEOS's own
-allocations are not seen) for one call at each size, and the process's peak resident set.
+``lines`` flight lines). Each figure is the median of ``--repeats`` planning calls (a
+tenth as many above 200 vertices or lines; the call alone: validation, erosion, search and
+the path) after a few warm-up calls, with the interquartile range as the spread. The
+growth exponent is the slope of log(time) against log(size) over sizes from 20 up. Peak
+memory is Python's (tracemalloc, numpy's arrays included; GEOS's own allocations are not
+seen) for one call at each size, and the process's peak resident set.
 
 The peer is opencoverage's ``optimal_sweep`` pattern (its own rotation search over 10,000
 angles and back-and-forth lines over the field) at the same line spacing 2 r; the ratios
@@ -48,8 +49,14 @@ def ngon(vertices: int, radius: float) -> np.ndarray:
     return np.column_stack([radius * np.cos(angles), radius * np.sin(angles)])
 
 
+WARM_UP = 3
+"""Calls made before timing (imports, caches and branch predictors settle)."""
+
+
 def timed(function, repeats: int) -> tuple[float, float, float]:
-    """Median, first and third quartile of the call's wall time (ms)."""
+    """Median, first and third quartile of the call's wall time (ms), after warming up."""
+    for _ in range(WARM_UP):
+        function()
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -110,7 +117,7 @@ def sweep(kind: str, sizes: list[int], planners, repeats: int, peer_plan) -> dic
                     ring, radius=radius, method=name
                 )
                 length = float(np.hypot(*np.diff(call().waypoints, axis=0).T).sum())
-            median, q1, q3 = timed(call, repeats if size <= 200 else max(3, repeats // 2))
+            median, q1, q3 = timed(call, repeats if size <= 200 else max(3, repeats // 10))
             rows[name].append(
                 {
                     "size": size,
@@ -228,7 +235,7 @@ def main() -> None:
     parser.add_argument("--planners", default=",".join(PLANNERS))
     parser.add_argument("--vertices", default="3,4,6,10,20,50,100,200,500,1000")
     parser.add_argument("--lines", default="10,20,50,100,200,500,1000")
-    parser.add_argument("--repeats", type=int, default=11)
+    parser.add_argument("--repeats", type=int, default=101)
     parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
     parser.add_argument("--out", default="benchmarks/out", help="directory for performance.json and .png")
     args = parser.parse_args()

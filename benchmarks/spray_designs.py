@@ -5,6 +5,10 @@ gain and the cost of corner finishing.
     python benchmarks/spray_designs.py --radius 5
     python benchmarks/spray_designs.py --radius 2.5
 
+Besides the tables it draws, into ``--out`` (default benchmarks/out), the first heptagon
+planned by paper, spray and spray with an elliptical sprinkler (spray-vs-paper-rR.png)
+and the first triangle with and without corner finishing (corner-finishing-rR.png).
+
 Lower bound: to wet the outer edge of the band between M' and the field's edge, a vehicle
 that stays in M' must pass over every point of M's eroded frontier (perimeter P'); what a
 footprint on that frontier cannot wet is M'' = erode(M, 2r), and every further metre wets
@@ -18,12 +22,14 @@ import datetime
 import math
 import statistics
 import time
+from pathlib import Path
 
 from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate
 from sprayplan.experiments.random_polygons import paper_cases
+from sprayplan.plot import draw_plan, new_figure, save_figure
 from sprayplan.region import erode
 
 
@@ -65,11 +71,27 @@ def summary(name, rows, paper):
     print("| " + " | ".join(cells) + " |")
 
 
+def figure(panels, out: Path) -> Path:
+    """Plans side by side, each titled with its name and judged figures."""
+    fig = new_figure(figsize=(5.0 * len(panels) + 1.6, 4.4), dpi=110)
+    axes = fig.subplots(1, len(panels))
+    for k, (ax, (name, plan)) in enumerate(zip(axes, panels, strict=True)):
+        f = evaluate(plan)
+        title = (
+            f"{name}\nD = {f.path_length_m:.0f} m, t = {f.flight_time_s:.0f} s, "
+            f"reach. cov. {f.coverage_reachable:.4f}, field cov. {f.coverage_field:.4f}"
+        )
+        draw_plan(ax, plan, title=title, legend=k == len(panels) - 1)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--radius", type=float, default=5.0)
     parser.add_argument("--altitude", type=float, default=5.0)
     parser.add_argument("--seed", type=int, default=2021)
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "out")
     args = parser.parse_args()
     r, h = args.radius, args.altitude
     cases = paper_cases(args.seed, 5)
@@ -137,6 +159,33 @@ def main() -> None:
             f"| {name} | {statistics.fmean(f.coverage_field for f, _, _ in rows):.4f} | "
             f"{statistics.fmean(f.flight_time_s for f, _, _ in rows):.1f} |"
         )
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    heptagon = next(c for c in cases if c.group == 7).polygon
+    sprinkler = sprayplan.Paraboloid(0.5 * b, b)
+    drawn = figure(
+        [
+            (f"paper, r = {r:g} m", sprayplan.plan(heptagon, radius=r, altitude=h, method="paper")),
+            (f"spray, r = {r:g} m", sprayplan.plan(heptagon, radius=r, altitude=h)),
+            (
+                f"spray, ellipse {r * math.sqrt(2):.2f} x {r:g} m, heading held",
+                sprayplan.plan(heptagon, sprinkler=sprinkler, altitude=h),
+            ),
+        ],
+        args.out / f"spray-vs-paper-r{r:g}.png",
+    )
+    triangle = triangles[0].polygon
+    corners = figure(
+        [
+            (f"spray, r = {r:g} m", sprayplan.plan(triangle, radius=r, altitude=h)),
+            (
+                f"spray, corners finished at {h / 3:.2f} m",
+                sprayplan.plan(triangle, radius=r, altitude=h, corner_altitude=h / 3),
+            ),
+        ],
+        args.out / f"corner-finishing-r{r:g}.png",
+    )
+    print(f"\nfigures: {drawn}, {corners}")
 
 
 if __name__ == "__main__":
