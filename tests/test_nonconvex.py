@@ -160,8 +160,8 @@ def fields_with_holes(draw):
 def test_random_fields_with_holes_are_covered_without_leaving_the_free_region(polygon, radius):
     plan = sprayplan.plan(polygon, radius=radius)
     figures = _judge(plan)
-    assert figures.off_target_area_m2 <= 1e-2
-    assert figures.coverage_reachable >= 0.995
+    assert figures.off_target_area_m2 <= 1e-2, (polygon.wkt, radius)
+    assert figures.coverage_reachable >= 0.995, (polygon.wkt, radius)
     free = erode(Field.from_local(polygon).polygon, radius)
     for mission in plan.missions:
         inside = free.buffer(EXCURSION_LIMIT_M)
@@ -186,8 +186,9 @@ def test_start_outside_the_free_region_is_noted_and_joined():
         # GEOS raised a TopologyException clipping a rotated cell to its strips: clipped on a grid
         (5987547, 5, 2.9999999999999996, 0.995),
         # a covering segment's overhang, meant to wet its strip's corners, crossed a dent of the
-        # free region (3 m outside it, 0.7 m off the field); cut back, its corner stays dry
-        (1570730029, 11, 2.3612583793049007, 0.99),
+        # free region (3 m outside it, 0.7 m off the field): cut, and the stretch beyond the
+        # dent flown on its own (only cut back, the corner stayed dry: coverage 0.991)
+        (1570730029, 11, 2.3612583793049007, 0.999),
     ],
 )
 def test_fields_the_property_run_broke_are_planned_safely(seed, vertices, radius, coverage):
@@ -196,3 +197,19 @@ def test_fields_the_property_run_broke_are_planned_safely(seed, vertices, radius
     assert figures.excursion_outside_eroded_m <= 1e-3
     assert figures.off_target_area_m2 <= 1e-6
     assert figures.coverage_reachable >= coverage
+
+
+def test_a_line_cut_by_a_grown_obstacle_is_flown_on_both_sides():
+    # found by CI: the line ran past the obstacle's grown ring; only the stretch on one side
+    # was kept and a 16 m² triangle on the other stayed dry (reachable coverage 0.982)
+    polygon = shapely.from_wkt(
+        "POLYGON ((23.078 5.039, 13.911 5.455, -5.033 15.932, -15.301 7.41, -21.955 6.82, "
+        "-20.246 5.749, -17.163 -3.803, -4.23 -17.953, -1.103 -23.995, 2.217 -19.358, "
+        "17.97 -17.272, 14.141 -8.658, 23.078 5.039), "
+        "(-4.461 8.069, -7.538 1.937, -4.557 0.441, -1.48 6.573, -4.461 8.069))"
+    )
+    plan = sprayplan.plan(polygon, radius=1.5869393385148252)
+    figures = evaluate(plan)
+    assert plan.details["design"] == "cells"
+    assert figures.coverage_reachable >= 0.999
+    assert figures.excursion_outside_eroded_m <= 1e-3 and figures.off_target_area_m2 <= 1e-6

@@ -93,7 +93,6 @@ def test_safe_planners_on_fields_with_obstacles(method, seed, vertices, radius):
     figures = evaluate(plan)
     for mission in plan.missions:
         _finite(mission, figures)
-    # a line cut back from a dent of S leaves its strip's corner dry: 0.986 on the worst field
-    # the full run found, so 0.98 per field (the experiment's mean over its sixteen fields is
-    # 0.9999); completing those corners is an open issue
-    _safe(plan, figures, radius, coverage=0.98)
+    # lines cut by S's dents and grown obstacles are flown on every side of the cut, so the
+    # bound is the non-convex tests' own (cut back to one stretch, a field got 0.982)
+    _safe(plan, figures, radius, coverage=0.995)

@@ -107,13 +107,18 @@ def spaced_offsets(width: float, spacing: float) -> np.ndarray:
     return spacing / 2.0 + spacing * np.arange(count)
 
 
+def even_counts(span: np.ndarray, max_spacing: float) -> np.ndarray:
+    """The fewest strips of width ``<= max_spacing`` that tile each ``span`` (m), at least one."""
+    return np.maximum(1, np.ceil(np.asarray(span, float) / max_spacing - 1e-9)).astype(int)
+
+
 def even_offsets(lo: float, hi: float, max_spacing: float) -> np.ndarray:
     """The fewest offsets whose strips of width ``<= max_spacing`` tile ``[lo, hi]``,
     spread evenly: strip ``k`` is centred at ``lo + (k + 1/2) (hi - lo) / n``."""
     span = hi - lo
     if span <= 0:
         return np.array([(lo + hi) / 2.0])
-    count = max(1, math.ceil(span / max_spacing - 1e-9))
+    count = int(even_counts(span, max_spacing))
     return lo + (np.arange(count) + 0.5) * (span / count)
 
 
@@ -176,12 +181,12 @@ def frontier_body(
     return pool[index]
 
 
-def covering_segments(
-    ring: np.ndarray, frame: SweepFrame, offsets: np.ndarray, spacing: float, radius: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Shortest segments on the lines ``v = offsets`` whose swept disc of ``radius`` covers
-    the convex ``ring`` within each strip ``|v - offset| <= spacing / 2`` (``spacing <= 2
-    radius``). Returns the ends ``u0 <= u1``.
+def _covering_spans(uv: np.ndarray, offsets: np.ndarray, spacing: np.ndarray, radius: float):
+    """Shortest segments on the lines ``v = offsets[k]`` whose swept disc of ``radius``
+    covers a convex ring within each line's strip ``|v - offset| <= spacing[k] / 2``
+    (``spacing <= 2 radius``), each line in its own frame: the ring is ``uv`` ``(K, n, 2)``
+    in line ``k``'s frame (or ``(1, n, 2)``, one frame for all). Returns the ends ``u0 <=
+    u1``.
 
     A point ``q`` of the strip is covered by the segment ``[u0, u1]`` on ``v = c`` when
     ``u0 - h <= u_q <= u1 + h`` with ``h = sqrt(r^2 - (v_q - c)^2)``. The bound
@@ -189,13 +194,6 @@ def covering_segments(
     the clipped polygon's vertices: the ring's vertices in the strip and the strip edges'
     chord ends.
     """
-    offsets = np.asarray(offsets, float)
-    return _covering_spans(frame.to_frame(ring)[None], offsets, np.full(len(offsets), spacing), radius)
-
-
-def _covering_spans(uv: np.ndarray, offsets: np.ndarray, spacing: np.ndarray, radius: float):
-    """:func:`covering_segments` for lines each in its own frame: the ring ``uv`` ``(K, n,
-    2)`` (or ``(1, n, 2)``) in line ``k``'s frame, its offset and its strip's width."""
     v = uv[..., 1]
     v_min, v_max = v.min(axis=1), v.max(axis=1)
     half = spacing / 2.0
@@ -227,17 +225,17 @@ def even_covering_lines(
     ring: np.ndarray, angles: np.ndarray, radius: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For each direction ``angles[a]`` (rad), the fewest lines at a spacing of at most
-    ``2 radius`` spread evenly across the convex ``ring``, each cut to the covering segment
-    of its strip (:func:`covering_segments`): their ends at low and high ``u`` (ENU, ``(T,
-    2)`` each, direction after direction), the number of lines per direction and the
-    spacing (m) per direction."""
+    ``2 radius`` spread evenly across the convex ``ring`` (as :func:`even_offsets`), each
+    cut to the shortest segment whose swept disc covers its strip: their ends at low and high
+    ``u`` (ENU, ``(T, 2)`` each, direction after direction), the number of lines per
+    direction and the spacing (m) per direction."""
     angles = np.asarray(angles, float)
     frames = [SweepFrame((0.0, 0.0), float(angle)) for angle in angles]
     uv = np.array([frame.to_frame(ring) for frame in frames])  # (A, n, 2)
     v_min, v_max = uv[..., 1].min(axis=1), uv[..., 1].max(axis=1)
     span = v_max - v_min
-    counts = np.maximum(1, np.ceil(span / (2.0 * radius) - 1e-9)).astype(int)
-    spacing = span / counts
+    counts = even_counts(span, 2.0 * radius)
+    spacing = span / counts  # offsets as even_offsets places them, for every direction
     direction = np.repeat(np.arange(len(angles)), counts)
     k = np.arange(len(direction)) - np.repeat(np.cumsum(counts) - counts, counts)
     offsets = v_min[direction] + (k + 0.5) * spacing[direction]

@@ -345,29 +345,47 @@ def _ring_tasks(reg: Regions, near: np.ndarray, groups: list[np.ndarray]) -> lis
     return tasks
 
 
-def _lines_inside(cell: Cell, inside: BaseGeometry) -> Cell:
-    """The cell's lines cut back to their stretch inside ``S`` (``inside``, prepared): a
+SPLIT_PIECE_MIN = 0.01
+"""Pieces of a cut line shorter than this many footprint radii are dropped (they wet next
+to nothing that the rest does not)."""
+
+
+def _lines_inside(cell: Cell, inside: BaseGeometry, radius: float) -> list[Cell]:
+    """The cell's lines cut back to their stretches inside ``S`` (``inside``, prepared): a
     covering segment may overhang its chord by up to ``r`` to wet the strip's corners, which
-    in a non-convex cell can cross a dent of ``S``. The stretch kept is the one running
-    through the cell."""
+    in a non-convex cell can cross a dent of ``S``, and a line may run past a grown
+    obstacle. The cell keeps, of each cut line, the stretch running furthest through it;
+    every other stretch becomes a cell of one line of its own (flown as a task like any
+    other), so that no part of a strip is left dry."""
     if not cell.lines:
-        return cell
+        return [cell]
     lines = shapely.linestrings(np.stack([cell.lo, cell.hi], axis=1))
     outside = np.flatnonzero(~shapely.covers(inside, lines))
     if not len(outside):
-        return cell
+        return [cell]
+    keep = np.ones(cell.lines, bool)
     lo, hi = cell.lo.copy(), cell.hi.copy()
+    extra = []
     for k in outside:
         clipped = shapely.intersection(lines[k], inside)
         parts = [
-            g for g in getattr(clipped, "geoms", [clipped]) if isinstance(g, LineString) and g.length > 0
+            g
+            for g in getattr(clipped, "geoms", [clipped])
+            if isinstance(g, LineString) and g.length > SPLIT_PIECE_MIN * radius
         ]
-        if not parts:
+        if not parts:  # nothing of it worth flying lies inside
+            keep[k] = False
             continue
-        kept = shapely.get_coordinates(max(parts, key=lambda g: g.intersection(cell.polygon).length))
-        along = (kept - cell.lo[k]) @ (cell.hi[k] - cell.lo[k])
-        lo[k], hi[k] = kept[np.argmin(along)], kept[np.argmax(along)]
-    return Cell(cell.polygon, cell.angle, lo, hi)
+        parts.sort(key=lambda g: -g.intersection(cell.polygon).length)
+        direction = cell.hi[k] - cell.lo[k]
+        ends = []
+        for part in parts:
+            kept = shapely.get_coordinates(part)
+            along = (kept - cell.lo[k]) @ direction
+            ends.append((kept[np.argmin(along)], kept[np.argmax(along)]))
+        lo[k], hi[k] = ends[0]
+        extra += [Cell(cell.polygon, cell.angle, a[None], b[None]) for a, b in ends[1:]]
+    return [Cell(cell.polygon, cell.angle, lo[keep], hi[keep]), *extra]
 
 
 def cells_routes(reg: Regions, start, end, angles: list[float] | None = None):
@@ -379,7 +397,7 @@ def cells_routes(reg: Regions, start, end, angles: list[float] | None = None):
     shapely.prepare(core)
     for angle in angles:
         cells = cells_of(reg.inner, angle, angles, reg.radius) if not reg.inner.is_empty else []
-        cells = [_lines_inside(c, core) for c in cells]
+        cells = [piece for c in cells for piece in _lines_inside(c, core, reg.radius)]
         swept = [cell_task(c, links) for c in cells if c.lines]
         groups = [np.vstack([t.entries, t.exits]) for t in swept]
         tasks = _ring_tasks(reg, np.vstack([start, end]), groups) + swept

@@ -10,7 +10,7 @@ within ``r`` of the frontier: the band outside ``M'`` and a strip ``r`` deep ins
 
 What the ring leaves dry is ``M'' = erode(M, 2 r)``. It is swept by the fewest lines at a
 spacing of at most ``2 r``, spread evenly over its width, each line only as long as its strip
-of ``M''`` needs (:func:`~sprayplan.sweep.covering_segments`), so line ends stop short of the
+of ``M''`` needs (:func:`~sprayplan.sweep.even_covering_lines`), so line ends stop short of the
 ring instead of re-flying it; consecutive lines are joined by straight legs, which stay
 inside ``M'`` because it is convex. Every point of ``open(M, r)`` is either within ``r`` of
 ``M'``'s frontier or in ``M''``, so coverage is complete up to floating point.
