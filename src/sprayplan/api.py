@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 import shapely
@@ -133,22 +134,14 @@ def plan(
     planning = _shrunk(field, margin)
     region = planning.eroded(radius)
     notes: list[str] = []
+    hover = partial(
+        _hover_plan, field, radius, altitude, vehicle, method, start_xy, end_xy, notes, footprint=footprint
+    )
     spray_region = planning.eroded(radius, target=True)
     if spray_region.is_empty or (planning.is_convex and len(convex_ring(region)) < 3):
         if spray_region.is_empty and not allow_hover:
             raise FootprintTooLargeError(radius, largest_radius(planning)[0])
-        return _hover_plan(
-            field,
-            radius,
-            altitude,
-            vehicle,
-            method,
-            start_xy,
-            end_xy,
-            notes,
-            spray_region,
-            footprint=footprint,
-        )
+        return hover(spray_region)
     first_vertex = Point(planning.vertices[0])
     safe = region
     if footprint is not None:
@@ -173,19 +166,7 @@ def plan(
     except FootprintTooLargeError:
         if not allow_hover:
             raise
-        return _hover_plan(
-            field,
-            radius,
-            altitude,
-            vehicle,
-            method,
-            start_xy,
-            end_xy,
-            notes,
-            region,
-            why="the sprinkler's footprint fits the field at no heading",
-            footprint=footprint,
-        )
+        return hover(region, why="the sprinkler's footprint fits the field at no heading")
     result = Plan(
         route.waypoints,
         route.spray,
