@@ -119,7 +119,8 @@ def main() -> None:
     )
 
     b = h / r**2
-    ellipse = run(cases, sprinkler=sprayplan.Paraboloid(0.5 * b, b), altitude=h)
+    sprinkler = sprayplan.Paraboloid(0.5 * b, b)
+    ellipse = run(cases, sprinkler=sprinkler, altitude=h)
     circle = run(cases, radius=r, altitude=h)
     lines_c = statistics.fmean(p.details["lines"] or 0 for _, p, _ in circle)
     lines_e = statistics.fmean(p.details["lines"] or 0 for _, p, _ in ellipse)
@@ -162,7 +163,6 @@ def main() -> None:
 
     args.out.mkdir(parents=True, exist_ok=True)
     heptagon = next(c for c in cases if c.group == 7).polygon
-    sprinkler = sprayplan.Paraboloid(0.5 * b, b)
     drawn = figure(
         [
             (f"paper, r = {r:g} m", sprayplan.plan(heptagon, radius=r, altitude=h, method="paper")),

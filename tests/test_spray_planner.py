@@ -163,7 +163,9 @@ def test_routes_timed_in_one_batch_take_the_time_of_the_built_route(case):
     plane = spray._plane(GroundFootprint.circle(radius), 0.0)
     s, e = regions.m1[0], regions.m1[len(regions.m1) // 2]
     vehicle = Vehicle()
-    for cost, length, choice in spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0):
+    timed = spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0)
+    for k, (cost, length) in enumerate(zip(timed.times, timed.lengths, strict=True)):
+        choice = timed.choice(k)
         points, _, _, _ = spray.build_ring_choice(regions, choice, s, e, spray.Levels(5.0), radius)
         assert cost == pytest.approx(flight_time(points, vehicle, 5.0).total, rel=1e-9)
         assert length == pytest.approx(path_length(points), rel=1e-9)
@@ -186,11 +188,14 @@ def plan_with_every_direction(polygon, radius):
         spray.EXACT_DIRECTIONS, spray.EXACT_POINTS = kept
 
 
-@given(
+COVERING_CASES = (  # a convex polygon, a radius (m), line directions (rad)
     convex_polygons(max_vertices=30),
     st.floats(0.5, 20.0),
     st.lists(st.floats(0.0, 3.2), min_size=1, max_size=6),
 )
+
+
+@given(*COVERING_CASES)
 def test_even_covering_lines_wet_the_whole_polygon_in_every_direction(polygon, radius, angles):
     ring = convex_ring(polygon)
     lo, hi, counts, spacing = sweep.even_covering_lines(ring, np.array(angles), radius)
@@ -208,11 +213,7 @@ def test_even_covering_lines_wet_the_whole_polygon_in_every_direction(polygon, r
         assert np.allclose(np.diff(across), spacing[a], rtol=1e-9, atol=1e-9 * (1 + np.abs(across).max()))
 
 
-@given(
-    convex_polygons(max_vertices=30),
-    st.floats(0.5, 20.0),
-    st.lists(st.floats(0.0, 3.2), min_size=1, max_size=6),
-)
+@given(*COVERING_CASES)
 def test_even_covering_lines_do_not_depend_on_how_many_rows_are_held_at_once(polygon, radius, angles):
     ring = convex_ring(polygon)
     at_once = sweep.even_covering_lines(ring, np.array(angles), radius)

@@ -139,10 +139,11 @@ class ShortestFrontierRoute:
             c = self._candidates = _candidates(ring, sweeps)
             lengths = np.hypot(*(c.head - s).T) + c.length + ring.perimeter + np.hypot(*(c.foot - e).T)
             self._best = int(np.argmin(lengths))
-        if len(sweeps.edge) and sweeps.exact.all():
-            self.length = float(lengths[self._best])
-        else:  # no line, or a chord too short for the closed forms: measure the route
-            self.length = path_length(self.build()[0])
+            if sweeps.exact.all():
+                self.length = float(lengths[self._best])
+                return
+        # no line, or a chord too short for the closed forms: measure the route
+        self.length = path_length(self.build()[0])
 
     def build(self) -> tuple[np.ndarray, np.ndarray]:
         if self._built is None:

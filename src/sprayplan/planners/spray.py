@@ -53,7 +53,7 @@ from ..footprint import GroundFootprint, apply, apply_points
 from ..polyline import PathBuilder, cyclic_next, path_length, signed_area
 from ..region import convex_ring, erode
 from ..ring import Ring
-from ..sweep import SweepFrame, even_covering_lines, frontier_body, spaced_offsets
+from ..sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
 from .base import PlanRequest, Route, register
 from .cells import plan_general
 from .common import Pass, passes, pick_route, sweep_variants
@@ -261,7 +261,7 @@ def line_direction_estimates(
     run from rest to rest, each join a short run between two stops with a half turn of yaw."""
     low, high = extents(m2, np.asarray(angles, float) + math.pi / 2.0)
     width = np.maximum(high - low, 1e-12)
-    lines = np.maximum(1, np.ceil(width / (2.0 * radius) - 1e-9))
+    lines = even_counts(width, 2.0 * radius)
     spacing = width / lines
     area = abs(signed_area(m2))
     along = area / spacing / vehicle.speed + lines * vehicle.speed / vehicle.acceleration
@@ -321,10 +321,6 @@ class TimedRoutes:
             bool(self.ccw[k]),
             float(self.entry[k]),
         )
-
-    def __iter__(self):
-        for k, (time, length) in enumerate(zip(self.times.tolist(), self.lengths.tolist(), strict=True)):
-            yield time, length, self.choice(k)
 
 
 def _line_sequences(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
