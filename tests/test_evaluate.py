@@ -20,6 +20,10 @@ from sprayplan.flight import (
     trapezoid_time,
 )
 from sprayplan.polyline import path_length
+from sprayplan.region import convex_ring
+from sprayplan.ring import Ring
+
+from .conftest import convex_polygons
 
 FIELD = Polygon([(0, 0), (40, 0), (40, 20), (0, 20)])
 
@@ -204,6 +208,41 @@ def test_no_path_is_flown_faster_than_its_least_flight_time(points, altitude, sp
     pts = np.array(points, float)
     least = least_flight_time(path_length(pts), v, altitude)
     assert least <= flight_time(pts, v, altitude).total * (1 + 1e-12)
+
+
+@given(
+    convex_polygons(max_vertices=20, max_size=200.0),
+    st.floats(0.0, 1.0),
+    polylines,
+    polylines,
+    st.booleans(),
+    st.floats(0.0, 20.0),
+    st.floats(0.5, 10.0),
+    st.floats(0.2, 5.0),
+)
+def test_no_path_once_round_a_loop_beats_the_loops_least_flight_time(
+    polygon, where, before, after, ccw, altitude, speed, acceleration
+):
+    # any path that joins a loop, flies once round it and leaves it where it joined
+    ring = Ring(convex_ring(polygon))
+    loop = ring.loops(np.array([where * ring.perimeter]), ccw)[0]
+    pts = np.concatenate([np.array(before, float), loop, np.array(after, float)])
+    v = Vehicle(speed=speed, acceleration=acceleration)
+    least = least_flight_time(path_length(pts), v, altitude, ring.vertices)
+    assert least <= flight_time(pts, v, altitude).total * (1 + 1e-12)
+
+
+def test_a_loops_sharp_corners_raise_its_least_flight_time():
+    square = np.array([[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]])
+    v = Vehicle()
+    path = np.concatenate([square, square[:1]])
+    plain = least_flight_time(80.0, v, 5.0)
+    # four stops, one of them maybe where the path joins: three yaws of a quarter turn and
+    # two whole runs of 20 m (the join's two stretches run on into the path)
+    assert least_flight_time(80.0, v, 5.0, square) == pytest.approx(
+        plain + 3 * (math.pi / 2) / v.yaw_rate + 2 * v.speed / v.acceleration
+    )
+    assert least_flight_time(80.0, v, 5.0, square) <= flight_time(path, v, 5.0).total
 
 
 def test_overlay_of_a_buffer_nearly_touching_the_field_is_right():

@@ -154,7 +154,7 @@ def test_unknown_completion_is_refused(rectangle):
 
 
 @given(fields_and_radii(max_lines=30))
-def test_routes_timed_in_one_batch_take_the_time_of_the_built_route(case):
+def test_routes_laid_out_in_one_batch_are_the_built_routes_and_take_their_time(case):
     polygon, radius = case
     field = Field.from_local(polygon)
     regions = spray._regions(field, radius)
@@ -164,9 +164,17 @@ def test_routes_timed_in_one_batch_take_the_time_of_the_built_route(case):
     s, e = regions.m1[0], regions.m1[len(regions.m1) // 2]
     vehicle = Vehicle()
     timed = spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0)
+    built = list(spray.ring_routes(regions, angles, s, e, {}, spray.Levels(5.0), radius))
+    # ring_routes' order: direction, sweep variant, ring first then last, ring direction
+    assert len(built) == len(timed.times) == 16 * len(angles)
     for k, (cost, length) in enumerate(zip(timed.times, timed.lengths, strict=True)):
-        choice = timed.choice(k)
-        points, _, _, _ = spray.build_ring_choice(regions, choice, s, e, spray.Levels(5.0), radius)
+        points, spray_flags, altitudes, details = timed.route(k)
+        direction, ccw_index, last_index, variant = np.unravel_index(k, (len(angles), 2, 2, 4))
+        expected = built[16 * direction + 4 * variant + 2 * last_index + ccw_index]
+        assert details == expected[3]
+        assert points.shape == expected[0].shape
+        np.testing.assert_allclose(points, expected[0], atol=1e-9 * (1.0 + np.abs(points).max()))
+        assert (spray_flags == expected[1]).all() and np.isnan(altitudes).all()
         assert cost == pytest.approx(flight_time(points, vehicle, 5.0).total, rel=1e-9)
         assert length == pytest.approx(path_length(points), rel=1e-9)
 

@@ -18,10 +18,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .polyline import heading_changes, segment_lengths
+from .polyline import cyclic_next, cyclic_previous, heading_changes, segment_lengths
 
 MOVING_M = 1e-9
 """Segments shorter than this (m) are no move: they neither take time nor turn the vehicle."""
+TURN_MARGIN = 1e-9
+"""Turns (rad) this close to ``turn_threshold`` are not counted as sure stops in a bound:
+rounding may put them either side of it."""
 
 
 @dataclass(frozen=True)
@@ -148,11 +151,40 @@ def flight_time(
     )
 
 
-def least_flight_time(length: float, vehicle: Vehicle, altitude: float = 0.0) -> float:
+def least_flight_time(
+    length: float, vehicle: Vehicle, altitude: float = 0.0, loop: np.ndarray | None = None
+) -> float:
     """A lower bound (s) of :func:`flight_time` for any path of ``length`` metres flown at
     ``altitude`` (m): the whole length at cruise speed (a run from rest to rest never beats
-    it), no yaw, and the take-off and landing."""
-    return length / vehicle.speed + 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed
+    it), no yaw, and the take-off and landing.
+
+    With ``loop``, an open vertex ring ``(n, 2)`` (m) that the path flies once round,
+    joining and leaving it at one point, the bound adds what the loop's own corners cost:
+    every vertex sharper than ``turn_threshold`` is a stop with its yaw, and the stretch of
+    loop between two such stops a run from rest to rest, save the one vertex (and its two
+    stretches) where the path may join the loop. More stops elsewhere only add time (a run's
+    time is concave in its length, so splitting it never saves any)."""
+    bound = length / vehicle.speed + 2.0 * max(float(altitude), 0.0) / vehicle.vertical_speed
+    if loop is None or len(loop) < 3:
+        return bound
+    edges = cyclic_next(loop) - loop
+    before = cyclic_previous(edges)
+    turn = np.abs(
+        np.arctan2(
+            before[:, 0] * edges[:, 1] - before[:, 1] * edges[:, 0],
+            before[:, 0] * edges[:, 0] + before[:, 1] * edges[:, 1],
+        )
+    )
+    stops = np.flatnonzero(turn > vehicle.turn_threshold + TURN_MARGIN)
+    if len(stops) < 2:
+        return bound
+    position = np.concatenate([[0.0], np.cumsum(np.hypot(edges[:, 0], edges[:, 1]))])
+    arcs = np.diff(np.append(position[stops], position[stops[0]] + position[-1]))
+    penalty = trapezoid_time(arcs, vehicle.speed, vehicle.acceleration) - arcs / vehicle.speed
+    yaw = turn[stops] / vehicle.yaw_rate
+    # stop k lies between the stretches k - 1 and k
+    joined = np.max(cyclic_previous(penalty) + penalty + yaw)
+    return bound + float(penalty.sum() + yaw.sum() - joined)
 
 
 def flight_times(

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .polyline import cyclic_next
+from .ragged import owners_and_places
 
 
 @dataclass(frozen=True)
@@ -147,33 +148,45 @@ def side_chains(uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array(hi_chain), np.array(lo_down[::-1])
 
 
+def _chain_ends(ring: np.ndarray, uv: np.ndarray, chain: np.ndarray, offsets: np.ndarray):
+    """Where the lines ``v = offsets`` cross a chain of ring vertices listed upwards
+    (ascending ``v`` in the frame ``uv``): each crossing's segment (its lower vertex's place in
+    the chain) and point (ENU)."""
+    height = uv[chain, 1]
+    segment = np.clip(np.searchsorted(height, offsets, side="right") - 1, 0, len(chain) - 2)
+    below, above = height[segment], height[segment + 1]
+    rise = above - below
+    t = np.clip((offsets - below) / np.where(rise > 0, rise, 1.0), 0.0, 1.0)
+    a, b = ring[chain[segment]], ring[chain[segment + 1]]
+    return segment, a + t[:, None] * (b - a)
+
+
 def frontier_body(
     ring: np.ndarray, frame: SweepFrame, offsets: np.ndarray, first_forward: bool
 ) -> np.ndarray:
     """Back-and-forth polyline over a convex ``ring``: chords at ascending ``offsets``,
     flown alternately (the first from its low-``u`` end when ``first_forward``), each joined
-    to the next along the boundary on the side where it ends. ENU ``(M, 2)``."""
-    found = chords(ring, frame, offsets)
-    lo, hi = found.points()
+    to the next along the boundary on the side where it ends. ENU ``(M, 2)``; a chord end on
+    a vertex repeats it (a step of no length).
+
+    Chord ends are found on the ring's two monotone side chains, so the body costs
+    ``O(L log n)`` for ``L`` lines over ``n`` vertices."""
     count = len(offsets)
     if count == 0:
         return np.empty((0, 2))
     uv = frame.to_frame(ring)
     hi_chain, lo_chain = side_chains(uv)
-    tol = 1e-9 * max(float(np.ptp(uv, axis=0).max()), 1.0)
+    hi_segment, hi = _chain_ends(ring, uv, hi_chain, offsets)
+    lo_segment, lo = _chain_ends(ring, uv, lo_chain, offsets)
     forward = (np.arange(count) % 2 == 0) == first_forward  # line flown from its low-u end
-    # after line k the join walks the chain on the side where the line ends, passing the
-    # chain's vertices strictly between the two lines' offsets
+    # after line k the join walks up the chain on the side where the line ends, through the
+    # chain's vertices above line k's crossing up to line k + 1's
     turns = forward[:-1]
-    first_on = [np.searchsorted(uv[c, 1], offsets[:-1] + tol, side="right") for c in (hi_chain, lo_chain)]
-    past_on = [np.searchsorted(uv[c, 1], offsets[1:] - tol, side="left") for c in (hi_chain, lo_chain)]
-    first = np.where(turns, *first_on)
-    passed = np.maximum(np.where(turns, *past_on) - first, 0)
+    segment = np.where(turns, hi_segment[:-1], lo_segment[:-1])
+    passed = np.maximum(np.where(turns, hi_segment[1:], lo_segment[1:]) - segment, 0)
     # one index into [entries, exits, high-u chain, low-u chain] per body point
-    chain_start = np.where(turns, 2 * count, 2 * count + len(hi_chain)) + first
-    sizes = 2 + np.append(passed, 0)
-    line = np.repeat(np.arange(count), sizes)
-    place = np.arange(len(line)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    chain_start = np.where(turns, 2 * count, 2 * count + len(hi_chain)) + segment + 1
+    line, place = owners_and_places(2 + np.append(passed, 0))
     chain_index = np.append(chain_start, 0)[line] + place - 2
     index = np.where(place == 0, line, np.where(place == 1, count + line, chain_index))
     entries, exits = np.where(forward[:, None], lo, hi), np.where(forward[:, None], hi, lo)
@@ -236,8 +249,7 @@ def even_covering_lines(
     span = v_max - v_min
     counts = even_counts(span, 2.0 * radius)
     spacing = span / counts  # offsets as even_offsets places them, for every direction
-    direction = np.repeat(np.arange(len(angles)), counts)
-    k = np.arange(len(direction)) - np.repeat(np.cumsum(counts) - counts, counts)
+    direction, k = owners_and_places(counts)
     offsets = v_min[direction] + (k + 0.5) * spacing[direction]
     u0, u1 = np.empty(len(offsets)), np.empty(len(offsets))
     rows_at_once = max(1, SPAN_BATCH // max(len(ring), 1))
@@ -323,9 +335,8 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     if len(swept) == 0:
         points, numbers = np.empty((0, 2)), np.empty(0)
         return FrontierSweeps(*(np.empty(0, int),) * 3, *(points,) * 4, *(numbers,) * 4, np.empty(0, bool))
-    edge = np.repeat(np.arange(n), counts)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    k = np.arange(len(edge)) - starts[edge]
+    edge, k = owners_and_places(counts)
+    starts = np.cumsum(counts) - counts
     level = spacing / 2.0 + spacing * k
     # the high-u chain runs from the edge's end up to the apex, the low-u chain down from it
     # (its heights fall: negated, both chains are searched in one pass)

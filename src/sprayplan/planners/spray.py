@@ -50,7 +50,8 @@ from ..errors import FootprintTooLargeError, InputError
 from ..field import Field
 from ..flight import Vehicle, flight_time, flight_times, least_flight_time
 from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, cyclic_next, path_length, signed_area
+from ..polyline import PathBuilder, cyclic_next, drop_zero_segments, path_length, signed_area
+from ..ragged import owners_and_places, ranges
 from ..region import convex_ring, erode
 from ..ring import Ring
 from ..sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
@@ -283,112 +284,104 @@ def promising_directions(
     return [angles[k] for k in keep]
 
 
-@dataclass(frozen=True)
-class RingChoice:
-    """What rebuilds a timed ring-and-lines route: its line direction (rad, in the plane),
-    sweep variant, whether the ring comes first, its direction and entry (arc length)."""
-
-    angle: float
-    reverse: bool
-    first_forward: bool
-    ring_first: bool
-    ccw: bool
-    s_x: float
-
-
 @dataclass(frozen=True, eq=False)
 class TimedRoutes:
-    """Ring-and-lines routes timed without being built, one entry per route: flight time
-    (s), length (m), and what rebuilds it (see :meth:`choice`): line direction (rad, in the
-    plane), index into :func:`~.common.sweep_variants`, ring first, ring direction, entry
-    (arc length)."""
+    """Ring-and-lines routes laid out one after another and timed at once: per route its
+    flight time (s), length (m), where its points start in ``points`` (ground ENU, ``(N,
+    2)``) and how many there are, and the details a plan reports; ``sprayed[i]`` is the
+    sprayer on the segment from point ``i`` to the next."""
 
     times: np.ndarray
     lengths: np.ndarray
+    first: np.ndarray
+    size: np.ndarray
+    points: np.ndarray
+    sprayed: np.ndarray
     angle: np.ndarray
-    variant: np.ndarray
+    lines: np.ndarray
+    spacing: np.ndarray
     ring_first: np.ndarray
-    ccw: np.ndarray
-    entry: np.ndarray
 
-    def choice(self, k: int) -> RingChoice:
-        reverse, first_forward = list(sweep_variants())[int(self.variant[k])]
-        return RingChoice(
-            float(self.angle[k]),
-            reverse,
-            first_forward,
-            bool(self.ring_first[k]),
-            bool(self.ccw[k]),
-            float(self.entry[k]),
+    def route(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Route ``k``: ``(points, spray, altitudes, details)``, zero-length steps removed."""
+        a = int(self.first[k])
+        b = a + int(self.size[k])
+        points, spray, altitudes = drop_zero_segments(
+            self.points[a:b], self.sprayed[a : b - 1], np.full(b - a, np.nan)
         )
-
-
-def _line_sequences(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The lines' ends in flight order for each of the four sweep variants: ``(4, 2 L, 2)``."""
-    count = len(lo)
-    forward_order = np.arange(count)
-    orders, forwards = [], []
-    for reverse, first_forward in sweep_variants():
-        orders.append(forward_order[::-1] if reverse else forward_order)
-        forwards.append((forward_order % 2 == 0) == first_forward)
-    order, forward = np.array(orders), np.array(forwards)[..., None]
-    entry = np.where(forward, lo[order], hi[order])
-    exit_ = np.where(forward, hi[order], lo[order])
-    return np.stack([entry, exit_], axis=2).reshape(4, 2 * count, 2)
+        details = _details(
+            int(self.lines[k]), float(self.angle[k]), float(self.spacing[k]), bool(self.ring_first[k])
+        )
+        return points, spray, altitudes, details
 
 
 def timed_ring_routes(
     regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float
 ) -> TimedRoutes:
-    """Every ring-and-lines route over ``angles`` timed at once, without building them; the
-    routes are those of :func:`ring_routes` without corner passes, their times
-    :func:`flight_time`'s.
+    """Every ring-and-lines route over ``angles`` laid out and timed at once; the routes are
+    those of :func:`ring_routes` without corner passes, their times :func:`flight_time`'s.
 
-    Per direction the sixteen routes (four ways through the lines, ring first or last, two
-    ring directions) have the same number of points, so they are laid out as one array; the
-    ring's entries and loops are found for all directions in one pass."""
+    Routes are index ranges into one pool of points (take-off, landing, every direction's
+    lines in each sweep variant's flight order, every ring loop), so the whole batch is a
+    fixed number of array operations however many directions there are. Route order:
+    direction, ring direction (counter-clockwise first), ring first then last, sweep variant
+    (as :func:`~.common.sweep_variants`)."""
     ring = regions.ring
-    lo, hi, counts, _ = even_covering_lines(regions.m2, np.asarray(angles, float), plane.radius)
-    bounds = np.cumsum(counts)[:-1]
-    pairs = zip(np.split(lo, bounds), np.split(hi, bounds), strict=True)
-    sequences = [_line_sequences(low, high) for low, high in pairs]
+    lo, hi, counts, spacing = even_covering_lines(regions.m2, np.asarray(angles, float), plane.radius)
+    total = len(lo)
+    # the lines in flight order, per direction and variant: entry and exit of each
+    block = np.repeat(counts, 4)  # (direction, variant) blocks of lines
+    owner, place = owners_and_places(block)
+    direction, variant = owner // 4, owner % 4
+    reverse, first_forward = variant >= 2, variant % 2 == 0
+    line = (np.cumsum(counts) - counts)[direction] + np.where(reverse, counts[direction] - 1 - place, place)
+    forward = (place % 2 == 0) == first_forward  # flown from its low-u end
+    ends = np.column_stack([np.where(forward, line, line + total), np.where(forward, line + total, line)])
+    sequences = np.concatenate([lo, hi])[ends.ravel()]  # (2 * 4 * total, 2)
+    block_start = np.cumsum(block) - block
+    first_entry = sequences[2 * block_start]
+    last_exit = sequences[2 * (block_start + block) - 1]
     # where the ring is entered: on the way from the start to the first line (ring first)
     # or from the last line to the end (ring last); rows: direction, variant, first/last
-    froms = np.concatenate([np.stack([np.broadcast_to(s, (4, 2)), q[:, -1]], axis=1) for q in sequences])
-    tos = np.concatenate([np.stack([q[:, 0], np.broadcast_to(e, (4, 2))], axis=1) for q in sequences])
-    entry, _ = ring.best_waypoints(froms.reshape(-1, 2), tos.reshape(-1, 2))
-    entry = entry.reshape(len(angles), 4, 2)
-    loops = {ccw: ring.loops(entry.reshape(-1), ccw).reshape(*entry.shape, -1, 2) for ccw in (True, False)}
-    heads = np.broadcast_to(np.reshape(s, (1, 1, 2)), (4, 1, 2))
-    tails = np.broadcast_to(np.reshape(e, (1, 1, 2)), (4, 1, 2))
-    blocks = []
-    for a, lines in enumerate(sequences):
-        for ccw in (True, False):
-            blocks.append(np.concatenate([heads, loops[ccw][a, :, 0], lines, tails], axis=1))
-            blocks.append(np.concatenate([heads, lines, loops[ccw][a, :, 1], tails], axis=1))
-    sizes = np.repeat([b.shape[1] for b in blocks], 4)
-    points = apply_points(plane.from_plane, np.concatenate([b.reshape(-1, 2) for b in blocks]))
+    froms = np.stack([np.broadcast_to(s, last_exit.shape), last_exit], axis=1).reshape(-1, 2)
+    tos = np.stack([first_entry, np.broadcast_to(e, first_entry.shape)], axis=1).reshape(-1, 2)
+    entry, _ = ring.best_waypoints(froms, tos)
+    loops = np.concatenate([ring.loops(entry, ccw).reshape(-1, 2) for ccw in (True, False)])
+    pool = np.concatenate([np.reshape(s, (1, 2)), np.reshape(e, (1, 2)), sequences, loops])
+    loop_size = len(ring.vertices) + 2
+    a, ccw_index, last_index, v = np.indices((len(angles), 2, 2, 4)).reshape(4, -1)
+    ring_first = last_index == 0
+    loop_start = 2 + len(sequences) + ((ccw_index * len(entry)) + (a * 4 + v) * 2 + last_index) * loop_size
+    line_start = 2 + 2 * block_start[a * 4 + v]
+    line_size = 2 * counts[a]
+    part_start = np.where(ring_first, [loop_start, line_start], [line_start, loop_start])
+    part_size = np.where(
+        ring_first, [np.full_like(a, loop_size), line_size], [line_size, np.full_like(a, loop_size)]
+    )
+    ones = np.ones_like(a)
+    index = ranges(
+        np.column_stack([0 * ones, *part_start, ones]).ravel(),
+        np.column_stack([ones, *part_size, ones]).ravel(),
+    )
+    points = apply_points(plane.from_plane, pool[index])
+    sizes = 2 + part_size.sum(axis=0)
+    first = np.cumsum(sizes) - sizes
+    # sprayer on within the ring and the lines, off on the legs between them and the ends
+    sprayed = np.ones(len(points), bool)
+    sprayed[np.concatenate([first, first + part_size[0], first + sizes - 2, first + sizes - 1])] = False
     times, lengths = flight_times(points, np.repeat(np.arange(len(sizes)), sizes), vehicle, altitude)
-    # route order: direction, ring direction (ccw first), ring first then last, variant
-    shape = (len(angles), 2, 2, 4)
-    direction, ccw_index, last_index, variant = np.indices(shape).reshape(4, -1)
     return TimedRoutes(
         times,
         lengths,
-        np.asarray(angles, float)[direction],
-        variant,
-        last_index == 0,
-        ccw_index == 0,
-        entry[direction, variant, last_index],
+        first,
+        sizes,
+        points,
+        sprayed,
+        np.asarray(angles, float)[a],
+        counts[a],
+        spacing[a],
+        ring_first,
     )
-
-
-def build_ring_choice(regions: Regions, choice: RingChoice, s, e, levels: Levels, radius: float):
-    """The route of a :class:`RingChoice`: ``(points, spray, altitudes, details)`` in the plane."""
-    lo, hi, spacing = interior_lines(regions.m2, choice.angle, radius)
-    lines = passes(lo, hi, choice.reverse, choice.first_forward)
-    route = _ring_route(regions.ring, lines, choice.ring_first, choice.ccw, choice.s_x, s, e, {}, levels)
-    return (*route, _details(len(lines), choice.angle, spacing, choice.ring_first))
 
 
 def dry_walk_routes(regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float):
@@ -576,7 +569,7 @@ def plan_spray(request: PlanRequest) -> Route:
             timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
             costs = zip(timed.times.tolist(), timed.lengths.tolist(), strict=True)
             for k, (cost, length) in enumerate(costs):
-                candidates.append((cost, length, (regions, timed, k, s, e, plane)))
+                candidates.append((cost, length, (timed, k, plane)))
         else:
             for points, spray, altitudes, details in routes(
                 regions, angles, s, e, detours, levels, plane.radius
@@ -593,18 +586,16 @@ def plan_spray(request: PlanRequest) -> Route:
             candidates = [c for c in candidates if c[1] <= frontier.length * (1.0 + 1e-12)]
             fastest = min((c[0] for c in candidates), default=math.inf)
             # it is the longest candidate left, so it is flown only if it is the fastest
-            if least_flight_time(frontier.length, request.vehicle, request.altitude) < fastest:
+            if least_flight_time(frontier.length, request.vehicle, request.altitude, regions.m1) < fastest:
                 points, spray = frontier.build()
                 cost = flight_time(points, request.vehicle, request.altitude).total
                 details = {"lines": None, "direction": None, "ring_first": None, "design": "frontier"}
                 payload = (points, spray, np.full(len(points), np.nan), details, plane, 0)
                 candidates.append((cost, path_length(points), payload))
     payload = pick_route(candidates)[2]
-    if isinstance(payload[1], TimedRoutes):
-        regions, timed, k, s, e, plane = payload
-        choice = timed.choice(k)
-        points, spray, altitudes, details = build_ring_choice(regions, choice, s, e, levels, plane.radius)
-        payload = (apply_points(plane.from_plane, points), spray, altitudes, details, plane, 0)
+    if isinstance(payload[0], TimedRoutes):
+        timed, k, plane = payload
+        payload = (*timed.route(k), plane, 0)
     real, spray, altitudes, details, plane, corners = payload
     if not request.start_is_default:
         real[0] = request.start  # exact despite the round trip through the plane
