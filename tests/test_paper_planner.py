@@ -12,8 +12,9 @@ from shapely.geometry import Polygon
 import sprayplan
 from sprayplan.evaluate import evaluate, excursion
 from sprayplan.flight import turn_cost
+from sprayplan.polyline import dedupe, path_length
 from sprayplan.region import convex_ring, erode
-from sprayplan.sweep import edge_frame, frontier_body, spaced_offsets
+from sprayplan.sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets, sweep_body
 
 from .conftest import fields_and_radii, inradius
 
@@ -172,6 +173,23 @@ def test_closed_form_costs_pick_the_cheapest_built_route(case, a, b):
     if math.isfinite(slow):
         chosen = turn_cost(plan.waypoints, vehicle.speed, vehicle.yaw_rate)
         assert chosen == pytest.approx(slow, rel=1e-9, abs=1e-9)
+
+
+@given(fields_and_radii(max_lines=30))
+def test_bodies_from_the_sweeps_chord_ends_are_the_frontier_bodies(case):
+    polygon, radius = case
+    vertices = convex_ring(erode(polygon, radius))
+    assume(len(vertices) >= 3)
+    sweeps = frontier_sweeps(vertices, radius)
+    scale = max(1.0, float(np.ptp(vertices, axis=0).max()))
+    for row, edge in enumerate(sweeps.edge):
+        frame = edge_frame(vertices, int(edge))
+        offsets = spaced_offsets(float(frame.to_frame(vertices)[:, 1].max()), 2.0 * radius)
+        expected = dedupe(frontier_body(vertices, frame, offsets, bool(sweeps.first_forward[row])))
+        body = dedupe(sweep_body(vertices, sweeps, row))
+        assert body.shape == expected.shape
+        np.testing.assert_allclose(body, expected, atol=1e-9 * scale)
+        assert path_length(body) == pytest.approx(float(sweeps.length[row]), rel=1e-9, abs=1e-9 * scale)
 
 
 @given(fields_and_radii(max_lines=30), st.integers(0, 10**6), st.booleans())

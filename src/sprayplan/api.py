@@ -18,7 +18,7 @@ from .flight import Vehicle
 from .footprint import GroundFootprint
 from .plan import Plan
 from .planners import PlanRequest, get_planner, needs_convex
-from .region import QUAD_SEGS, convex_ring, erode
+from .region import QUAD_SEGS, erode
 from .sorties import Resources
 from .sprinkler import Paraboloid
 
@@ -138,7 +138,7 @@ def plan(
         _hover_plan, field, radius, altitude, vehicle, method, start_xy, end_xy, notes, footprint=footprint
     )
     spray_region = planning.eroded(radius, target=True)
-    if spray_region.is_empty or (planning.is_convex and len(convex_ring(region)) < 3):
+    if spray_region.is_empty or (planning.is_convex and len(planning.eroded_ring(radius)) < 3):
         if spray_region.is_empty and not allow_hover:
             raise FootprintTooLargeError(radius, largest_radius(planning)[0])
         return hover(spray_region)

@@ -53,10 +53,9 @@ def edge_antipodes(ring: np.ndarray) -> np.ndarray:
     antipodes = j % n
     # a hair of rounding can pick the neighbour of the farthest vertex: settle on the farther
     # (the one before it first)
-    edges = np.arange(n)
-    before, at, after = edge_heights_many(
-        ring, np.tile(edges, 3), np.concatenate([(antipodes - 1) % n, antipodes, (antipodes + 1) % n])
-    ).reshape(3, n)
+    d = cyclic_next(ring) - ring
+    rel = ring[(antipodes + np.array([[-1], [0], [1]])) % n] - ring  # (3, n, 2)
+    before, at, after = (d[:, 0] * rel[..., 1] - d[:, 1] * rel[..., 0]) / np.hypot(d[:, 0], d[:, 1])
     margin = at * (1 + 1e-12) + 1e-12
     shift = np.where(before > margin, -1, np.where(after > margin, 1, 0))
     antipodes = (antipodes + shift) % n

@@ -43,9 +43,15 @@ def _ring_array(coords: object, what: str) -> np.ndarray:
     return ring
 
 
+def _scale(ring: np.ndarray) -> float:
+    """The ring's larger extent (m), at least 1 m: what its tolerances are relative to."""
+    extent = ring.max(axis=0) - ring.min(axis=0)
+    return max(float(extent.max()), 1.0)
+
+
 def _drop_repeats(ring: np.ndarray) -> np.ndarray:
-    scale = max(float(np.ptp(ring, axis=0).max()), 1.0)
-    keep = np.linalg.norm(ring - cyclic_previous(ring), axis=1) > 1e-9 * scale
+    step = ring - cyclic_previous(ring)
+    keep = np.hypot(step[:, 0], step[:, 1]) > 1e-9 * _scale(ring)
     if len(ring) and not keep.any():
         return ring[:1]
     return ring[keep]
@@ -58,7 +64,7 @@ def _turn_offsets(ring: np.ndarray) -> np.ndarray:
     nxt = cyclic_next(ring)
     chord = nxt - prev
     rel = ring - prev
-    length = np.maximum(np.linalg.norm(chord, axis=1), 1e-300)
+    length = np.maximum(np.hypot(chord[:, 0], chord[:, 1]), 1e-300)
     return (chord[:, 0] * rel[:, 1] - chord[:, 1] * rel[:, 0]) / length
 
 
@@ -67,7 +73,7 @@ def _drop_collinear(ring: np.ndarray) -> np.ndarray:
 
     Outward (convex) vertices are kept however flat they are: dropping one would cut a
     corner off the field and move the plan's boundary."""
-    scale = max(float(np.ptp(ring, axis=0).max()), 1.0)
+    scale = _scale(ring)
     while len(ring) > 3:
         offsets = _turn_offsets(ring)
         removable = (np.abs(offsets) <= 1e-9 * scale) | ((offsets > 0) & (offsets <= DENT_TOLERANCE_M))
@@ -106,14 +112,15 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
                 "order along the boundary"
             )
         raise FieldError(f"{what} is not a valid polygon ({reason})")
-    area = abs(signed_area(ring))
+    signed = signed_area(ring)
+    area = abs(signed)
     if area < MIN_FIELD_AREA_M2:
         raise FieldError(
             f"{what} is too small: {area:.3g} m^2 < {MIN_FIELD_AREA_M2:g} m^2; "
             "check the units (metres) or the coordinates"
         )
     first = ring[0].copy()
-    clockwise = signed_area(ring) < 0
+    clockwise = signed < 0
     if clockwise:
         ring = ring[::-1]
     ring = _drop_collinear(ring)
@@ -128,8 +135,8 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
             )
     if clockwise:
         ring = ring[::-1]
-    matches = np.flatnonzero(np.all(ring == first, axis=1))
-    if len(matches):
+    matches = np.flatnonzero((ring[:, 0] == first[0]) & (ring[:, 1] == first[1]))
+    if len(matches) and matches[0]:
         ring = np.concatenate((ring[matches[0] :], ring[: matches[0]]))
     return ring
 
@@ -266,6 +273,20 @@ class Field:
             cache[key] = erode(self.target if key[1] else self.polygon, radius)
         return cache[key]
 
+    def eroded_ring(self, radius: float) -> np.ndarray:
+        """Counter-clockwise open vertex ring of the (convex) field eroded by ``radius``
+        metres, fewer than three rows when little or nothing is left; computed once per
+        radius and read-only."""
+        from .region import convex_ring
+
+        cache = self.__dict__.setdefault("_eroded_rings", {})
+        key = float(radius)
+        if key not in cache:
+            ring = convex_ring(self.eroded(radius))
+            ring.flags.writeable = False
+            cache[key] = ring
+        return cache[key]
+
     @property
     def parts(self) -> list[Polygon]:
         return polygons_of(self.polygon)
@@ -295,15 +316,16 @@ class Field:
                 "use method spray, which plans any field"
             )
 
-    @property
+    @cached_property
     def vertices(self) -> np.ndarray:
         """Exterior ring ``(n, 2)`` in metres, counter-clockwise, open, starting at the first
-        given vertex (of the first part)."""
+        given vertex (of the first part); read-only."""
         exterior = self.parts[0].exterior
         ring = np.asarray(exterior.coords)[:-1]
-        if exterior.is_ccw:
-            return ring
-        return cyclic_previous(ring[::-1])
+        if not exterior.is_ccw:
+            ring = cyclic_previous(ring[::-1])
+        ring.flags.writeable = False
+        return ring
 
     def to_geodetic(self, xy: np.ndarray) -> np.ndarray:
         """Local ENU metres ``(n, 2)`` to ``(lat, lon)`` degrees ``(n, 2)``."""

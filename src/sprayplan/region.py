@@ -27,17 +27,6 @@ OVERLAY_GRID_M = 1e-6
 point (OverlayNG with a fixed precision model is robust by construction)."""
 
 
-def _meets(normal: np.ndarray, level: np.ndarray, a: np.ndarray, b: np.ndarray):
-    """Where lines ``a`` and ``b`` cross at offset ``t``: ``x0 + t x1`` (NaN where parallel)."""
-    (pa, qa), (pb, qb) = normal[a].T, normal[b].T
-    det = pa * qb - qa * pb
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.where(np.abs(det) < 1e-14, np.nan, 1.0 / det)
-    x0 = np.column_stack([(qb * level[a] - qa * level[b]) * inv, (pa * level[b] - pb * level[a]) * inv])
-    x1 = np.column_stack([(qb - qa) * inv, (pa - pb) * inv])
-    return x0, x1
-
-
 def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     """Exact inward offset of a convex counter-clockwise ring by ``distance`` (m): the
     vertices of the intersection of its edges' half-planes moved inwards, ``(k, 2)``, or an
@@ -46,26 +35,24 @@ def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
     Each offset edge shrinks linearly as the distance grows; edges are dropped in the
     order in which they shrink to nothing (a heap of collapse distances, updated for the
     two neighbours of every dropped edge), which is the straight skeleton of a convex
-    polygon. O(n log n); when no edge collapses before ``distance`` (the usual case) the
-    offset vertices are computed at once.
+    polygon. O(n log n); when no edge has shrunk to nothing by ``distance`` (the usual case:
+    every offset edge still runs the way its edge does) the offset vertices are the
+    neighbouring offset lines' crossings, computed at once.
     """
     ring = np.asarray(ring, float)
-    n = len(ring)
     d = cyclic_next(ring) - ring
     d /= np.hypot(d[:, 0], d[:, 1])[:, None]
-    normal = np.column_stack([-d[:, 1], d[:, 0]])
-    level = np.einsum("ij,ij->i", normal, ring)  # edge line i at offset t: normal_i . x = level_i + t
-    index = np.arange(n)
-    start0, start1 = _meets(normal, level, (index - 1) % n, index)
-    end0, end1 = cyclic_next(start0), cyclic_next(start1)  # edge i ends where i + 1 starts
-    length0 = np.einsum("ij,ij->i", end0 - start0, d)
-    rate = np.einsum("ij,ij->i", end1 - start1, d)
+    p, q = -d[:, 1], d[:, 0]  # inward unit normals
+    level = p * ring[:, 0] + q * ring[:, 1]  # edge line i at offset t: normal_i . x = level_i + t
+    moved = level + distance
+    p0, q0, moved0 = cyclic_previous(p), cyclic_previous(q), cyclic_previous(moved)
+    det = p0 * q - q0 * p
     with np.errstate(divide="ignore", invalid="ignore"):
-        collapse = np.where(rate >= 0, np.inf, -length0 / rate)
-    collapse = np.where(np.isnan(collapse), -np.inf, collapse)  # parallel neighbours: already gone
-    if collapse.min() >= distance:
-        vertices = start0 + distance * start1
-        return vertices if np.all(np.isfinite(vertices)) else np.empty((0, 2))
+        vertices = np.column_stack([(q * moved0 - q0 * moved) / det, (p0 * moved - p * moved0) / det])
+    edges = cyclic_next(vertices) - vertices
+    if np.all(np.isfinite(vertices)) and np.all(edges[:, 0] * d[:, 0] + edges[:, 1] * d[:, 1] >= 0.0):
+        return vertices
+    normal = np.column_stack([p, q])
     return _offset_by_collapse(d.tolist(), normal.tolist(), level.tolist(), distance)
 
 

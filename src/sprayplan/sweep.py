@@ -180,18 +180,31 @@ def frontier_body(
     lo_segment, lo = _chain_ends(ring, uv, lo_chain, offsets)
     forward = (np.arange(count) % 2 == 0) == first_forward  # line flown from its low-u end
     # after line k the join walks up the chain on the side where the line ends, through the
-    # chain's vertices above line k's crossing up to line k + 1's
+    # chain's vertices above line k's crossing up to line k + 1's (the high-u chain runs
+    # counter-clockwise round the ring, the low-u chain clockwise)
     turns = forward[:-1]
-    segment = np.where(turns, hi_segment[:-1], lo_segment[:-1])
-    passed = np.maximum(np.where(turns, hi_segment[1:], lo_segment[1:]) - segment, 0)
-    # one index into [entries, exits, high-u chain, low-u chain] per body point
-    chain_start = np.where(turns, 2 * count, 2 * count + len(hi_chain)) + segment + 1
+    n = len(ring)
+    return _joined_lines(
+        ring,
+        lo,
+        hi,
+        forward,
+        np.where(turns, hi_chain[0] + hi_segment[:-1] + 1, lo_chain[0] - lo_segment[:-1] - 1) % n,
+        np.where(turns, 1, -1),
+        np.maximum(np.where(turns, hi_segment[1:] - hi_segment[:-1], lo_segment[1:] - lo_segment[:-1]), 0),
+    )
+
+
+def _joined_lines(ring, lo, hi, forward, join_start, join_step, passed) -> np.ndarray:
+    """Lines ``lo[k] - hi[k]`` flown in order (from ``lo`` where ``forward``), line ``k``
+    joined to the next through ring vertices ``join_start[k] + j join_step[k]`` (mod ``n``)
+    for ``j < passed[k]``. ENU ``(M, 2)``."""
+    count = len(lo)
     line, place = owners_and_places(2 + np.append(passed, 0))
-    chain_index = np.append(chain_start, 0)[line] + place - 2
-    index = np.where(place == 0, line, np.where(place == 1, count + line, chain_index))
+    vertex = (np.append(join_start, 0)[line] + np.append(join_step, 0)[line] * (place - 2)) % len(ring)
+    index = np.where(place == 0, line, np.where(place == 1, count + line, 2 * count + vertex))
     entries, exits = np.where(forward[:, None], lo, hi), np.where(forward[:, None], hi, lo)
-    pool = np.concatenate([entries, exits, ring[hi_chain], ring[lo_chain]])
-    return pool[index]
+    return np.concatenate([entries, exits, ring])[index]
 
 
 def _covering_spans(uv: np.ndarray, offsets: np.ndarray, spacing: np.ndarray, radius: float):
@@ -282,6 +295,31 @@ class FrontierSweeps:
     length: np.ndarray  # (C,) m
     turning: np.ndarray  # (C,) rad, total heading change along the body
     exact: np.ndarray  # (C,) bool: False where a chord is too short for the closed forms
+    first_line: np.ndarray  # (C,) the row's first line in the per-line arrays below
+    line_lo: np.ndarray  # (T, 2) every line's low-u end, edge after edge, line after line
+    line_hi: np.ndarray  # (T, 2) its high-u end
+    lo_vertex: np.ndarray  # (T,) ring index starting the segment its low-u end lies on
+    hi_vertex: np.ndarray  # (T,) likewise for the high-u end
+
+
+def sweep_body(ring: np.ndarray, sweeps: FrontierSweeps, row: int) -> np.ndarray:
+    """The back-and-forth body of row ``row`` of ``sweeps`` over their convex ``ring``,
+    from the chord ends the sweeps found (as :func:`frontier_body` flies it). ENU ``(M, 2)``."""
+    n = len(ring)
+    lines = slice(int(sweeps.first_line[row]), int(sweeps.first_line[row] + sweeps.lines[row]))
+    lo_vertex, hi_vertex = sweeps.lo_vertex[lines], sweeps.hi_vertex[lines]
+    forward = (np.arange(int(sweeps.lines[row])) % 2 == 0) == bool(sweeps.first_forward[row])
+    # the high-u chain rises counter-clockwise from the edge, the low-u chain clockwise
+    turns = forward[:-1]
+    return _joined_lines(
+        ring,
+        sweeps.line_lo[lines],
+        sweeps.line_hi[lines],
+        forward,
+        np.where(turns, hi_vertex[:-1] + 1, lo_vertex[:-1]) % n,
+        np.where(turns, 1, -1),
+        np.where(turns, hi_vertex[1:] - hi_vertex[:-1], lo_vertex[:-1] - lo_vertex[1:]) % n,
+    )
 
 
 def _chain_crossings(ring, base, normal, start, count, level):
@@ -289,23 +327,25 @@ def _chain_crossings(ring, base, normal, start, count, level):
     ``m = 0..count[j]``, heights ``normal[j] . (x - base[j])`` rising) the segment where the
     height passes ``level[j]``: the index of its first vertex and the crossing point."""
     n = len(ring)
-    lo = np.zeros(len(start), int)
-    hi = np.asarray(count, int).copy()
+    x, y = ring[:, 0], ring[:, 1]
+    nx, ny = normal[:, 0], normal[:, 1]
+    bx, by = base[:, 0], base[:, 1]
 
     def height(m):
-        x = ring[(start + m) % n] - base
-        return normal[:, 0] * x[:, 0] + normal[:, 1] * x[:, 1]
+        vertex = (start + m) % n
+        return nx * (x[vertex] - bx) + ny * (y[vertex] - by)
 
+    lo = np.zeros(len(start), int)
+    hi = np.asarray(count, int).copy()
     for _ in range(int(hi.max(initial=1)).bit_length()):  # halves every gap hi - lo down to 1
-        open_ = hi - lo > 1
         mid = (lo + hi) // 2
         below = height(mid) < level
-        lo = np.where(below & open_, mid, lo)
-        hi = np.where(~below & open_, mid, hi)
+        lo = np.where(below, mid, lo)  # a closed gap (hi - lo <= 1) has mid == lo: stays
+        hi = np.where(below | (mid == lo), hi, mid)
     a, b = (start + lo) % n, (start + hi) % n
     ha, hb = height(lo), height(hi)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.where(hb != ha, (level - ha) / (hb - ha), 0.0), 0.0, 1.0)
+    rise = hb - ha
+    t = np.clip(np.divide(level - ha, rise, out=np.zeros_like(rise), where=rise != 0), 0.0, 1.0)
     return a, ring[a] + t[:, None] * (ring[b] - ring[a])
 
 
@@ -334,7 +374,18 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     swept = np.flatnonzero(counts)
     if len(swept) == 0:
         points, numbers = np.empty((0, 2)), np.empty(0)
-        return FrontierSweeps(*(np.empty(0, int),) * 3, *(points,) * 4, *(numbers,) * 4, np.empty(0, bool))
+        nothing = np.empty(0, int)
+        return FrontierSweeps(
+            *(nothing,) * 3,
+            *(points,) * 4,
+            *(numbers,) * 4,
+            np.empty(0, bool),
+            nothing,
+            points,
+            points,
+            nothing,
+            nothing,
+        )
     edge, k = owners_and_places(counts)
     starts = np.cumsum(counts) - counts
     level = spacing / 2.0 + spacing * k
@@ -343,7 +394,7 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     rows = len(edge)
     segments, points = _chain_crossings(
         ring,
-        np.tile(ring[edge], (2, 1)),
+        np.concatenate([ring[edge], ring[edge]]),
         np.concatenate([normal[edge], -normal[edge]]),
         np.concatenate([edge + 1, apex[edge]]),
         np.concatenate([(apex[edge] - edge - 1) % n, (edge - apex[edge]) % n]),
@@ -394,4 +445,9 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
         fields[6],
         math.pi * (lines - 1),
         np.repeat(exact, 2),
+        np.repeat(first, 2),
+        lo_point,
+        hi_point,
+        lo_seg,
+        hi_seg,
     )

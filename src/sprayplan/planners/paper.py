@@ -22,9 +22,8 @@ import numpy as np
 
 from ..flight import turn_cost
 from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length
-from ..region import convex_ring
 from ..ring import Ring
-from ..sweep import FrontierSweeps, edge_frame, frontier_body, frontier_sweeps
+from ..sweep import FrontierSweeps, frontier_sweeps, sweep_body
 from .base import PlanRequest, Route, register
 
 
@@ -43,12 +42,9 @@ def _assemble(start, body, tour, end) -> tuple[np.ndarray, np.ndarray]:
     return path.build()
 
 
-def _body(vertices: np.ndarray, radius: float, sweeps: FrontierSweeps, row: int, reverse: bool) -> np.ndarray:
+def _body(vertices: np.ndarray, sweeps: FrontierSweeps, row: int, reverse: bool) -> np.ndarray:
     """The sweep body of row ``row`` of ``sweeps``, flown backwards when ``reverse``."""
-    spacing = 2.0 * radius
-    offsets = spacing / 2.0 + spacing * np.arange(int(sweeps.lines[row]))
-    frame = edge_frame(vertices, int(sweeps.edge[row]))
-    body = dedupe(frontier_body(vertices, frame, offsets, bool(sweeps.first_forward[row])))
+    body = dedupe(sweep_body(vertices, sweeps, row))
     return body[::-1] if reverse else body
 
 
@@ -132,30 +128,35 @@ class ShortestFrontierRoute:
 
     def __init__(self, vertices: np.ndarray, radius: float, s: np.ndarray, e: np.ndarray) -> None:
         self._ring = ring = Ring(vertices)
-        self._args = (vertices, radius, s, e)
+        self._args = (vertices, s, e)
         self._sweeps = sweeps = frontier_sweeps(vertices, radius)
         self._built: tuple[np.ndarray, np.ndarray] | None = None
         if len(sweeps.edge):
-            c = self._candidates = _candidates(ring, sweeps)
-            lengths = np.hypot(*(c.head - s).T) + c.length + ring.perimeter + np.hypot(*(c.foot - e).T)
-            self._best = int(np.argmin(lengths))
+            # every sweep flown forwards or backwards (the tour's direction adds nothing)
+            head = np.stack([sweeps.first, sweeps.last], axis=1).reshape(-1, 2)
+            foot = np.stack([sweeps.last, sweeps.first], axis=1).reshape(-1, 2)
+            body = np.repeat(sweeps.length, 2)
+            lengths = np.hypot(*(head - s).T) + body + ring.perimeter + np.hypot(*(foot - e).T)
+            best = int(np.argmin(lengths))
+            self._row, self._reverse = best // 2, bool(best % 2)
             if sweeps.exact.all():
-                self.length = float(lengths[self._best])
+                self.length = float(lengths[best])
                 return
         # no line, or a chord too short for the closed forms: measure the route
         self.length = path_length(self.build()[0])
 
     def build(self) -> tuple[np.ndarray, np.ndarray]:
         if self._built is None:
-            vertices, radius, s, e = self._args
-            ring = self._ring
-            if len(self._sweeps.edge) == 0:
+            vertices, s, e = self._args
+            ring, sweeps = self._ring, self._sweeps
+            if len(sweeps.edge) == 0:
                 body = tour_only(ring, s)
                 self._built = _assemble(s, body, closed_tour(ring, ring.nearest(s)[0], True), e)
             else:
-                c, k = self._candidates, self._best
-                body = _body(vertices, radius, self._sweeps, int(c.row[k]), bool(c.reverse[k]))
-                self._built = _assemble(s, body, closed_tour(ring, c.foot_s[k], True), e)
+                row, reverse = self._row, self._reverse
+                foot_s = (sweeps.first_s if reverse else sweeps.last_s)[row] % ring.perimeter
+                body = _body(vertices, sweeps, row, reverse)
+                self._built = _assemble(s, body, closed_tour(ring, foot_s, True), e)
         return self._built
 
 
@@ -166,7 +167,7 @@ def plan_paper(request: PlanRequest) -> Route:
     form from :func:`~sprayplan.sweep.frontier_sweeps`; only the cheapest is built."""
     radius = request.radius
     speed, yaw_rate = request.vehicle.speed, request.vehicle.yaw_rate
-    vertices = convex_ring(request.field.eroded(radius))
+    vertices = request.field.eroded_ring(radius)
     ring = Ring(vertices)
     s, e = request.start, request.end
 
@@ -198,12 +199,12 @@ def plan_paper(request: PlanRequest) -> Route:
         )
         inexact = ~sweeps.exact[c.row]
         for k in np.flatnonzero(inexact):  # a chord too short for the closed forms: build it
-            b = _body(vertices, radius, sweeps, int(c.row[k]), bool(c.reverse[k]))
+            b = _body(vertices, sweeps, int(c.row[k]), bool(c.reverse[k]))
             tour = closed_tour(ring, c.foot_s[k], bool(c.ccw[k]))
             total[k] = cost(np.vstack([s, b, tour, e]))
         k = int(np.argmin(total))
         edge = int(sweeps.edge[c.row[k]])
-        body = _body(vertices, radius, sweeps, int(c.row[k]), bool(c.reverse[k]))
+        body = _body(vertices, sweeps, int(c.row[k]), bool(c.reverse[k]))
         tour = closed_tour(ring, c.foot_s[k], bool(c.ccw[k]))
     points, spray = _assemble(s, body, tour, e)
     return Route(points, spray, notes, {"direction_edge": edge, "eroded_vertices": len(vertices)})

@@ -95,9 +95,10 @@ class Regions:
 
 def _regions(field: Polygon | Field, radius: float) -> Regions:
     """``M'`` and ``M''`` of a polygon (or of a :class:`Field`, whose erosions are cached)."""
-    eroded = field.eroded if isinstance(field, Field) else lambda distance: erode(field, distance)
-    m1 = convex_ring(eroded(radius))
-    m2 = convex_ring(eroded(2.0 * radius))
+    if isinstance(field, Field):
+        m1, m2 = field.eroded_ring(radius), field.eroded_ring(2.0 * radius)
+    else:
+        m1, m2 = convex_ring(erode(field, radius)), convex_ring(erode(field, 2.0 * radius))
     field = field.polygon if isinstance(field, Field) else field
     return Regions(field, m1, Ring(m1), m2 if len(m2) >= 3 else np.empty((0, 2)))
 
