@@ -93,6 +93,16 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
     Raises :class:`FieldError` naming the problem: too few or non-finite vertices,
     self-intersection, zero or tiny area, or (when ``require_convex``) a reflex vertex.
     """
+    return _cleaned(coords, what, require_convex)[0]
+
+
+def clean_polygon(coords: object, what: str = "field polygon", require_convex: bool = True) -> Polygon:
+    """The polygon of :func:`clean_ring`'s ring, validated as there."""
+    return _cleaned(coords, what, require_convex)[1]
+
+
+def _cleaned(coords: object, what: str, require_convex: bool) -> tuple[np.ndarray, Polygon]:
+    """:func:`clean_ring`'s ring and its polygon (the one validated when nothing changed)."""
     raw = _ring_array(coords, what)
     if len(raw) >= 2 and (raw[0] == raw[-1]).all():
         raw = raw[:-1]
@@ -119,6 +129,7 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
             f"{what} is too small: {area:.3g} m^2 < {MIN_FIELD_AREA_M2:g} m^2; "
             "check the units (metres) or the coordinates"
         )
+    first_ring = ring
     first = ring[0].copy()
     clockwise = signed < 0
     if clockwise:
@@ -138,7 +149,9 @@ def clean_ring(coords: object, what: str = "field polygon", require_convex: bool
     matches = np.flatnonzero((ring[:, 0] == first[0]) & (ring[:, 1] == first[1]))
     if len(matches) and matches[0]:
         ring = np.concatenate((ring[matches[0] :], ring[: matches[0]]))
-    return ring
+    elif len(ring) == len(first_ring):  # no vertex dropped: the polygon validated is this one
+        return ring, polygon
+    return ring, Polygon(ring)
 
 
 def polygons_of(geometry: BaseGeometry) -> list[Polygon]:
@@ -170,7 +183,7 @@ def build_field_geometry(polygon: object, holes: Sequence[object] = (), require_
         exterior, shape_holes = _rings_of(shape)
         what = "field polygon" if len(shapes) == 1 else f"field part {k + 1}"
         convex = require_convex and not shape_holes and len(shapes) == 1
-        outers.append(Polygon(clean_ring(exterior, what, require_convex=convex)))
+        outers.append(clean_polygon(exterior, what, require_convex=convex))
         inner.extend(shape_holes)
     outer = outers[0] if len(outers) == 1 else shapely.union_all(outers)
     if len(outers) > 1 and outer.area < sum(o.area for o in outers) * (1.0 - 1e-9):
@@ -180,7 +193,7 @@ def build_field_geometry(polygon: object, holes: Sequence[object] = (), require_
         return outer
     cut = []
     for k, ring in enumerate(rings):
-        hole = Polygon(clean_ring(_rings_of(ring)[0], f"hole {k + 1}", require_convex=False))
+        hole = clean_polygon(_rings_of(ring)[0], f"hole {k + 1}", require_convex=False)
         if not hole.intersects(outer):
             raise FieldError(
                 f"hole {k + 1} lies entirely outside the field; remove it or fix its coordinates"
@@ -224,7 +237,7 @@ class Field:
             return polygon
         geometry = build_field_geometry(polygon, holes, require_convex)
         zones = tuple(
-            Polygon(clean_ring(_rings_of(z)[0], f"no-spray zone {k + 1}", require_convex=False))
+            clean_polygon(_rings_of(z)[0], f"no-spray zone {k + 1}", require_convex=False)
             for k, z in enumerate(no_spray)
         )
         return cls(geometry, origin, name, zones)

@@ -101,10 +101,9 @@ def _timeline(points: np.ndarray, vehicle: Vehicle, altitudes: np.ndarray) -> tu
         lengths = steps[moving]
         turns = heading_changes(points)  # at the joints between consecutive moving segments
         stop = turns > vehicle.turn_threshold
-        # a climb between two horizontal moves also stops the vehicle
-        for j in range(len(moving) - 1):
-            if climbs[moving[j] + 1 : moving[j + 1] + 1].sum() > 1e-9 if len(climbs) else False:
-                stop[j] = True
+        if len(climbs):  # a climb between two horizontal moves also stops the vehicle
+            climbed = np.concatenate([[0.0], np.cumsum(climbs)])
+            stop |= climbed[moving[1:] + 1] - climbed[moving[:-1] + 1] > 1e-9
         run_id = np.concatenate([[0], np.cumsum(stop)])
         runs = np.bincount(run_id, weights=lengths)
         start_of_run = np.concatenate([[0.0], np.cumsum(runs)])[run_id]

@@ -16,7 +16,8 @@ def drop_zero_segments(
     spray = np.asarray(spray, bool)
     if len(points) < 2:
         return (points, spray) if altitudes is None else (points, spray, np.asarray(altitudes, float))
-    moves = np.linalg.norm(np.diff(points, axis=0), axis=1) > _DUPLICATE_M
+    step = points[1:] - points[:-1]
+    moves = np.hypot(step[:, 0], step[:, 1]) > _DUPLICATE_M
     if altitudes is not None:
         altitudes = np.asarray(altitudes, float)
         nominal = np.isnan(altitudes)  # NaN stands for the nominal altitude
@@ -55,7 +56,9 @@ def signed_area(ring: np.ndarray) -> float:
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
-    return np.linalg.norm(np.diff(np.asarray(points, float), axis=0), axis=1)
+    points = np.asarray(points, float)
+    step = points[1:] - points[:-1]
+    return np.hypot(step[:, 0], step[:, 1])
 
 
 def path_length(points: np.ndarray) -> float:
@@ -68,7 +71,7 @@ def heading_changes(points: np.ndarray) -> np.ndarray:
     zero-length segments."""
     points = np.asarray(points, float)
     d = np.diff(points, axis=0)
-    d = d[np.linalg.norm(d, axis=1) > _DUPLICATE_M]
+    d = d[np.hypot(d[:, 0], d[:, 1]) > _DUPLICATE_M]
     if len(d) < 2:
         return np.empty(0)
     a, b = d[:-1], d[1:]
@@ -83,8 +86,9 @@ class PathBuilder:
 
     def __init__(self, start: np.ndarray, altitude: float = np.nan) -> None:
         self._points: list[np.ndarray] = [np.asarray(start, float).reshape(1, 2)]
-        self._spray: list[np.ndarray] = []
-        self._altitudes: list[np.ndarray] = [np.array([altitude], float)]
+        self._counts: list[int] = [1]
+        self._spray: list[bool] = []  # per piece after the start
+        self._altitudes: list[float] = [altitude]  # per piece, the start's first
 
     def extend(self, points: np.ndarray, spray: bool, altitude: float = np.nan) -> PathBuilder:
         """Fly through ``points`` (``(m, 2)`` or one point) with the sprayer on or off, at
@@ -92,26 +96,27 @@ class PathBuilder:
         points = np.asarray(points, float).reshape(-1, 2)
         if len(points):
             self._points.append(points)
-            self._spray.append(np.full(len(points), spray))
-            self._altitudes.append(np.full(len(points), altitude, float))
+            self._counts.append(len(points))
+            self._spray.append(bool(spray))
+            self._altitudes.append(altitude)
         return self
 
     @property
     def last(self) -> np.ndarray:
         return self._points[-1][-1]
 
+    def _flags(self) -> np.ndarray:
+        return np.repeat(np.array(self._spray, bool), self._counts[1:])
+
     def build(self) -> tuple[np.ndarray, np.ndarray]:
         """Waypoints ``(N, 2)`` and spray flags ``(N - 1,)``, zero-length segments removed."""
-        points = np.concatenate(self._points)
-        spray = np.concatenate(self._spray) if self._spray else np.empty(0, bool)
-        return drop_zero_segments(points, spray)
+        return drop_zero_segments(np.concatenate(self._points), self._flags())
 
     def build_profile(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Waypoints, spray flags and altitudes ``(N,)`` (NaN: nominal); segments that
         neither move nor climb are removed."""
-        points = np.concatenate(self._points)
-        spray = np.concatenate(self._spray) if self._spray else np.empty(0, bool)
-        return drop_zero_segments(points, spray, np.concatenate(self._altitudes))
+        altitudes = np.repeat(np.array(self._altitudes, float), self._counts)
+        return drop_zero_segments(np.concatenate(self._points), self._flags(), altitudes)
 
 
 def dedupe(points: np.ndarray) -> np.ndarray:
@@ -119,5 +124,6 @@ def dedupe(points: np.ndarray) -> np.ndarray:
     points = np.asarray(points, float)
     if len(points) < 2:
         return points
-    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    step = points[1:] - points[:-1]
+    steps = np.hypot(step[:, 0], step[:, 1])
     return points[np.concatenate([[True], steps > _DUPLICATE_M])]

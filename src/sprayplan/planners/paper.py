@@ -58,8 +58,8 @@ def _turn(u: np.ndarray, w: np.ndarray) -> np.ndarray:
     """Heading change (rad) from direction ``u`` to ``w`` (rows); 0 where either is a
     point, as a polyline's zero-length segments do not turn it."""
     cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
-    dot = np.einsum("ij,ij->i", u, w)
-    moving = (np.hypot(*u.T) > 1e-9) & (np.hypot(*w.T) > 1e-9)
+    dot = u[:, 0] * w[:, 0] + u[:, 1] * w[:, 1]
+    moving = (np.hypot(u[:, 0], u[:, 1]) > 1e-9) & (np.hypot(w[:, 0], w[:, 1]) > 1e-9)
     return np.where(moving, np.abs(np.arctan2(cross, dot)), 0.0)
 
 
@@ -90,11 +90,13 @@ def _candidates(ring: Ring, sweeps) -> _Candidates:
     after = cyclic_next(vertices) - vertices
     exterior = _turn(before, after)
     tol = 1e-9 * max(ring.perimeter, 1.0)
-    rows = np.arange(len(sweeps.edge))
-    row = np.repeat(rows, 4)
-    reverse = np.tile([False, False, True, True], len(rows))
-    ccw = np.tile([True, False, True, False], len(rows))
-    pick = lambda a, b: np.where(reverse[:, None], b[row], a[row])  # noqa: E731
+    place = np.arange(4 * len(sweeps.edge))
+    row, reverse, ccw = place // 4, place % 4 >= 2, place % 2 == 0
+
+    def pick(forwards: np.ndarray, backwards: np.ndarray) -> np.ndarray:
+        """Per candidate: ``forwards`` of its row, or ``backwards`` where it is reversed."""
+        return np.repeat(np.concatenate([forwards, backwards], axis=1).reshape(-1, 2), 2, axis=0)
+
     head, second = pick(sweeps.first, sweeps.last), pick(sweeps.second, sweeps.penultimate)
     before_foot, foot = pick(sweeps.penultimate, sweeps.second), pick(sweeps.last, sweeps.first)
     foot_s = np.where(reverse, sweeps.first_s[row], sweeps.last_s[row]) % ring.perimeter
@@ -184,18 +186,16 @@ def plan_paper(request: PlanRequest) -> Route:
         edge = -1
     else:
         c = _candidates(ring, sweeps)
-        starts = np.broadcast_to(s, c.head.shape)
-        ends = np.broadcast_to(e, c.foot.shape)
         total = (
             np.hypot(*(c.head - s).T) / speed
-            + _turn(c.head - starts, c.second - c.head) / yaw_rate
+            + _turn(c.head - s, c.second - c.head) / yaw_rate
             + c.length / speed
             + c.turning / yaw_rate
             + _turn(c.foot - c.before_foot, c.tour_first - c.foot) / yaw_rate
             + ring.perimeter / speed
             + c.tour_turning / yaw_rate
             + np.hypot(*(c.foot - e).T) / speed
-            + _turn(c.foot - c.tour_last, ends - c.foot) / yaw_rate
+            + _turn(c.foot - c.tour_last, e - c.foot) / yaw_rate
         )
         inexact = ~sweeps.exact[c.row]
         for k in np.flatnonzero(inexact):  # a chord too short for the closed forms: build it
