@@ -77,7 +77,7 @@ class FlightTime:
 
 def _trapezoid_position_time(d: np.ndarray, run: np.ndarray, speed: float, acceleration: float) -> np.ndarray:
     """Time (s) at distance ``d`` (m) into a rest-to-rest run of length ``run`` (m)."""
-    d = np.clip(d, 0.0, run)
+    d = np.minimum(np.maximum(d, 0.0), run)
     peak = np.minimum(speed, np.sqrt(acceleration * run))  # top speed reached in this run
     ramp = peak * peak / (2.0 * acceleration)  # accelerating (and braking) distance
     accel = np.sqrt(2.0 * np.maximum(d, 0.0) / acceleration)

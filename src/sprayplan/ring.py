@@ -104,9 +104,10 @@ class Ring:
         with np.errstate(divide="ignore", invalid="ignore"):
             w = np.where(np.abs(denom) > 1e-300, side_a / denom, 0.0)
         cross = a + w[..., None] * (mirror - a)
-        t = np.clip(np.einsum("...j,...j->...", cross - p, d) / length2, 0.0, 1.0)
+        t = (np.einsum("...j,...j->...", cross - p, d) / length2).clip(0.0, 1.0)
         foot = p + t[..., None] * d
-        cost = np.linalg.norm(foot - a, axis=-1) + np.linalg.norm(foot - b, axis=-1)
+        to_a, to_b = foot - a, foot - b
+        cost = np.hypot(to_a[..., 0], to_a[..., 1]) + np.hypot(to_b[..., 0], to_b[..., 1])
         edge = np.argmin(cost, axis=1)
         rows = np.arange(len(edge))
         return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], foot[rows, edge]
@@ -129,7 +130,8 @@ class Ring:
         a = self.vertices
         d = cyclic_next(a) - a
         denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-        t = np.clip(np.einsum("ij,ij->i", np.asarray(point, float) - a, d) / denom, 0.0, 1.0)
+        t = (np.einsum("ij,ij->i", np.asarray(point, float) - a, d) / denom).clip(0.0, 1.0)
         foot = a + t[:, None] * d
-        edge = int(np.argmin(np.linalg.norm(foot - point, axis=1)))
+        gap = foot - point
+        edge = int(np.argmin(np.hypot(gap[:, 0], gap[:, 1])))
         return float(self.cumulative[edge] + t[edge] * self.edge_lengths[edge]), foot[edge]

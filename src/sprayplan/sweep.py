@@ -153,10 +153,10 @@ def _chain_ends(ring: np.ndarray, uv: np.ndarray, chain: np.ndarray, offsets: np
     (ascending ``v`` in the frame ``uv``): each crossing's segment (its lower vertex's place in
     the chain) and point (ENU)."""
     height = uv[chain, 1]
-    segment = np.clip(np.searchsorted(height, offsets, side="right") - 1, 0, len(chain) - 2)
+    segment = (np.searchsorted(height, offsets, side="right") - 1).clip(0, len(chain) - 2)
     below, above = height[segment], height[segment + 1]
     rise = above - below
-    t = np.clip((offsets - below) / np.where(rise > 0, rise, 1.0), 0.0, 1.0)
+    t = ((offsets - below) / np.where(rise > 0, rise, 1.0)).clip(0.0, 1.0)
     a, b = ring[chain[segment]], ring[chain[segment + 1]]
     return segment, a + t[:, None] * (b - a)
 
@@ -223,8 +223,8 @@ def _covering_spans(uv: np.ndarray, offsets: np.ndarray, spacing: np.ndarray, ra
     v = uv[..., 1]
     v_min, v_max = v.min(axis=1), v.max(axis=1)
     half = spacing / 2.0
-    low = np.clip(offsets - half, v_min, v_max)
-    high = np.clip(offsets + half, v_min, v_max)
+    low = np.minimum(np.maximum(offsets - half, v_min), v_max)
+    high = np.minimum(np.maximum(offsets + half, v_min), v_max)
     count = len(offsets)
     both = uv if len(uv) == 1 else np.concatenate([uv, uv])
     u_lo, u_hi, _, _ = _crossings(both, np.concatenate([low, high]))
@@ -256,8 +256,9 @@ def even_covering_lines(
     ``u`` (ENU, ``(T, 2)`` each, direction after direction), the number of lines per
     direction and the spacing (m) per direction."""
     angles = np.asarray(angles, float)
-    frames = [SweepFrame((0.0, 0.0), float(angle)) for angle in angles]
-    uv = np.array([frame.to_frame(ring) for frame in frames])  # (A, n, 2)
+    c, s = np.cos(angles), np.sin(angles)
+    axes = np.stack([np.column_stack([c, s]), np.column_stack([-s, c])], axis=1)  # (A, 2, 2)
+    uv = np.asarray(ring, float) @ axes.transpose(0, 2, 1)  # (A, n, 2): each SweepFrame's to_frame
     v_min, v_max = uv[..., 1].min(axis=1), uv[..., 1].max(axis=1)
     span = v_max - v_min
     counts = even_counts(span, 2.0 * radius)
@@ -271,7 +272,7 @@ def even_covering_lines(
         u0[part], u1[part] = _covering_spans(
             uv[direction[part]], offsets[part], spacing[direction[part]], radius
         )
-    c, s = np.cos(angles)[direction], np.sin(angles)[direction]
+    c, s = c[direction], s[direction]
     lo = np.column_stack([u0 * c - offsets * s, u0 * s + offsets * c])
     hi = np.column_stack([u1 * c - offsets * s, u1 * s + offsets * c])
     return lo, hi, counts, spacing
@@ -345,7 +346,7 @@ def _chain_crossings(ring, base, normal, start, count, level):
     a, b = (start + lo) % n, (start + hi) % n
     ha, hb = height(lo), height(hi)
     rise = hb - ha
-    t = np.clip(np.divide(level - ha, rise, out=np.zeros_like(rise), where=rise != 0), 0.0, 1.0)
+    t = np.divide(level - ha, rise, out=np.zeros_like(rise), where=rise != 0).clip(0.0, 1.0)
     return a, ring[a] + t[:, None] * (ring[b] - ring[a])
 
 
@@ -413,39 +414,39 @@ def frontier_sweeps(ring: np.ndarray, radius: float) -> FrontierSweeps:
     first, last = starts[swept], starts[swept] + counts[swept] - 1
     chords = np.bincount(edge, chord, minlength=n)[swept]
     exact = np.minimum.reduceat(chord, first) > 1e-6
-    columns = []
-    for first_forward in (True, False):
-        forward = (k % 2 == 0) == first_forward  # line flown from its low-u end
-        joins = np.bincount(edge, np.where(forward, up, down), minlength=n)[swept]
-        ends_hi = forward[last]
-        columns.append(
-            (
-                (lo_point if first_forward else hi_point)[first],
-                (hi_point if first_forward else lo_point)[first],
-                np.where(ends_hi[:, None], lo_point[last], hi_point[last]),
-                np.where(ends_hi[:, None], hi_point[last], lo_point[last]),
-                (lo_s if first_forward else hi_s)[first],
-                np.where(ends_hi, hi_s[last], lo_s[last]),
-                chords + joins,
-            )
-        )
-
-    def interleave(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        both = np.empty((2 * len(a), *a.shape[1:]), a.dtype)
-        both[0::2], both[1::2] = a, b
-        return both
-
-    fields = [interleave(a, b) for a, b in zip(*columns, strict=True)]
+    even = k % 2 == 0
+    joins = [np.bincount(edge, np.where(even == ff, up, down), minlength=n)[swept] for ff in (True, False)]
+    # rows: every swept edge with its first line flown forwards (from its low-u end), then
+    # backwards; ends picked from the pool [low-u ends, high-u ends] of every line
+    first_forward = np.arange(2 * len(swept)) % 2 == 0
+    row_first, row_last = np.repeat(first, 2), np.repeat(last, 2)
+    ends_hi = even[row_last] == first_forward  # the last line is flown towards its high-u end
+    total = len(edge)
+    ends = np.column_stack(
+        [
+            row_first + total * ~first_forward,
+            row_first + total * first_forward,
+            row_last + total * ~ends_hi,
+            row_last + total * ends_hi,
+        ]
+    )
+    body_first, body_second, body_penultimate, body_last = np.concatenate([lo_point, hi_point])[ends.T]
+    positions = np.concatenate([lo_s, hi_s])
     lines = np.repeat(counts[swept], 2)
     return FrontierSweeps(
         np.repeat(swept, 2),
-        np.arange(2 * len(swept)) % 2 == 0,
+        first_forward,
         lines,
-        *fields[:6],
-        fields[6],
+        body_first,
+        body_second,
+        body_penultimate,
+        body_last,
+        positions[ends[:, 0]],
+        positions[ends[:, 3]],
+        np.repeat(chords, 2) + np.column_stack(joins).ravel(),
         math.pi * (lines - 1),
         np.repeat(exact, 2),
-        np.repeat(first, 2),
+        row_first,
         lo_point,
         hi_point,
         lo_seg,
