@@ -57,7 +57,7 @@ from ..ring import Ring
 from ..sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
 from .base import PlanRequest, Route, register
 from .cells import plan_general
-from .common import Pass, passes, pick_route, sweep_variants
+from .common import TIME_TOLERANCE, Pass, passes, pick_route, sweep_variants
 from .paper import ShortestFrontierRoute
 
 COMPLETIONS = ("ring", "dry-walk")
@@ -565,12 +565,18 @@ def plan_spray(request: PlanRequest) -> Route:
             corner_radius = plane.radius * math.sqrt(corner_altitude / request.altitude)
             area_scale = abs(np.linalg.det(plane.from_plane))
             detours = corner_detours(regions, plane.radius, corner_radius, min_area / area_scale)
+        # the paper's own route structure bounds the length: never fly further than it
+        bounded = completion == "ring" and plane.heading is None and not detours
+        frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e) if bounded else None
         if completion == "ring" and not detours and len(regions.m2):
             chosen = promising_directions(regions.m2, len(regions.m1), angles, plane.radius, request.vehicle)
             timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
-            costs = zip(timed.times.tolist(), timed.lengths.tolist(), strict=True)
-            for k, (cost, length) in enumerate(costs):
-                candidates.append((cost, length, (timed, k, plane)))
+            allowed = timed.lengths <= (frontier.length * (1.0 + 1e-12) if frontier else math.inf)
+            if allowed.any():
+                # only routes this close to the fastest can be picked (see pick_route)
+                near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
+                for k in np.flatnonzero(near).tolist():
+                    candidates.append((float(timed.times[k]), float(timed.lengths[k]), (timed, k, plane)))
         else:
             for points, spray, altitudes, details in routes(
                 regions, angles, s, e, detours, levels, plane.radius
@@ -581,9 +587,7 @@ def plan_spray(request: PlanRequest) -> Route:
                 candidates.append(
                     (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
                 )
-        if completion == "ring" and plane.heading is None and not detours:
-            # the paper's own route structure bounds the length: never fly further than it
-            frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e)
+        if frontier is not None:
             candidates = [c for c in candidates if c[1] <= frontier.length * (1.0 + 1e-12)]
             fastest = min((c[0] for c in candidates), default=math.inf)
             # it is the longest candidate left, so it is flown only if it is the fastest
