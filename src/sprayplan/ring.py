@@ -88,29 +88,30 @@ class Ring:
         lengths ``(m,)`` and points ``(m, 2)``. On each edge the best point is where the
         straight line from ``a`` to ``b`` (or to ``b`` mirrored in the edge's line, when both
         lie on one side) crosses it, clamped to the edge."""
-        p = self.vertices[None, :, :]
-        d = cyclic_next(self.vertices)[None, :, :] - p
-        a = np.asarray(a, float)[:, None, :]
-        b = np.asarray(b, float)[:, None, :]
-        length2 = np.maximum(np.einsum("...j,...j->...", d, d), 1e-300)
-        normal = np.stack([-d[..., 1], d[..., 0]], axis=-1)
-        side_a = np.einsum("...j,...j->...", a - p, normal)
-        side_b = np.einsum("...j,...j->...", b - p, normal)
-        mirror = np.where(
-            (side_a * side_b > 0)[..., None], b - 2.0 * (side_b / length2)[..., None] * normal, b
-        )
-        side_m = np.einsum("...j,...j->...", mirror - p, normal)
+        px, py = self.vertices[:, 0], self.vertices[:, 1]  # edge starts (n,), broadcast over pairs
+        d = cyclic_next(self.vertices) - self.vertices
+        dx, dy = d[:, 0], d[:, 1]
+        a = np.asarray(a, float)
+        b = np.asarray(b, float)
+        ax, ay = a[:, :1], a[:, 1:]  # (m, 1)
+        bx, by = b[:, :1], b[:, 1:]
+        length2 = np.maximum(dx * dx + dy * dy, 1e-300)
+        # the edge's (unnormalised) normal is (-dy, dx)
+        side_a = (ay - py) * dx - (ax - px) * dy
+        side_b = (by - py) * dx - (bx - px) * dy
+        flip = np.where(side_a * side_b > 0, 2.0 * side_b / length2, 0.0)  # mirror b in the edge's line
+        mx, my = bx + flip * dy, by - flip * dx
+        side_m = (my - py) * dx - (mx - px) * dy
         denom = side_a - side_m
-        with np.errstate(divide="ignore", invalid="ignore"):
-            w = np.where(np.abs(denom) > 1e-300, side_a / denom, 0.0)
-        cross = a + w[..., None] * (mirror - a)
-        t = (np.einsum("...j,...j->...", cross - p, d) / length2).clip(0.0, 1.0)
-        foot = p + t[..., None] * d
-        to_a, to_b = foot - a, foot - b
-        cost = np.hypot(to_a[..., 0], to_a[..., 1]) + np.hypot(to_b[..., 0], to_b[..., 1])
+        w = np.divide(side_a, denom, out=np.zeros_like(denom), where=np.abs(denom) > 1e-300)
+        cx, cy = ax + w * (mx - ax), ay + w * (my - ay)
+        t = (((cx - px) * dx + (cy - py) * dy) / length2).clip(0.0, 1.0)
+        fx, fy = px + t * dx, py + t * dy
+        cost = np.hypot(fx - ax, fy - ay) + np.hypot(fx - bx, fy - by)
         edge = np.argmin(cost, axis=1)
         rows = np.arange(len(edge))
-        return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], foot[rows, edge]
+        foot = np.column_stack([fx[rows, edge], fy[rows, edge]])
+        return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], foot
 
     def loops(self, s: np.ndarray, ccw: bool) -> np.ndarray:
         """Once round the ring from each position ``s`` ``(m,)`` and back: ``(m, n + 2, 2)``,
