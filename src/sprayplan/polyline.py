@@ -16,8 +16,7 @@ def drop_zero_segments(
     spray = np.asarray(spray, bool)
     if len(points) < 2:
         return (points, spray) if altitudes is None else (points, spray, np.asarray(altitudes, float))
-    step = points[1:] - points[:-1]
-    moves = np.hypot(step[:, 0], step[:, 1]) > _DUPLICATE_M
+    moves = segment_lengths(points) > _DUPLICATE_M
     if altitudes is not None:
         altitudes = np.asarray(altitudes, float)
         nominal = np.isnan(altitudes)  # NaN stands for the nominal altitude
@@ -56,6 +55,7 @@ def signed_area(ring: np.ndarray) -> float:
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
+    """Length (m) of each segment of a polyline ``(N, 2)``: ``(N - 1,)``."""
     points = np.asarray(points, float)
     step = points[1:] - points[:-1]
     return np.hypot(step[:, 0], step[:, 1])
@@ -124,6 +124,4 @@ def dedupe(points: np.ndarray) -> np.ndarray:
     points = np.asarray(points, float)
     if len(points) < 2:
         return points
-    step = points[1:] - points[:-1]
-    steps = np.hypot(step[:, 0], step[:, 1])
-    return points[np.concatenate([[True], steps > _DUPLICATE_M])]
+    return points[np.concatenate([[True], segment_lengths(points) > _DUPLICATE_M])]

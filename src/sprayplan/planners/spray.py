@@ -568,10 +568,11 @@ def plan_spray(request: PlanRequest) -> Route:
         # the paper's own route structure bounds the length: never fly further than it
         bounded = completion == "ring" and plane.heading is None and not detours
         frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e) if bounded else None
+        longest = frontier.length * (1.0 + 1e-12) if frontier else math.inf
         if completion == "ring" and not detours and len(regions.m2):
             chosen = promising_directions(regions.m2, len(regions.m1), angles, plane.radius, request.vehicle)
             timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
-            allowed = timed.lengths <= (frontier.length * (1.0 + 1e-12) if frontier else math.inf)
+            allowed = timed.lengths <= longest
             if allowed.any():
                 # only routes this close to the fastest can be picked (see pick_route)
                 near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
@@ -588,7 +589,7 @@ def plan_spray(request: PlanRequest) -> Route:
                     (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
                 )
         if frontier is not None:
-            candidates = [c for c in candidates if c[1] <= frontier.length * (1.0 + 1e-12)]
+            candidates = [c for c in candidates if c[1] <= longest]
             fastest = min((c[0] for c in candidates), default=math.inf)
             # it is the longest candidate left, so it is flown only if it is the fastest
             if least_flight_time(frontier.length, request.vehicle, request.altitude, regions.m1) < fastest:
