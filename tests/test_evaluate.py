@@ -16,6 +16,7 @@ from sprayplan.flight import (
     flight_time,
     flight_times,
     least_flight_time,
+    moving_length,
     segment_times,
     trapezoid_time,
 )
@@ -206,7 +207,7 @@ def test_many_flight_times_at_once_equal_one_by_one(many, altitude):
 def test_no_path_is_flown_faster_than_its_least_flight_time(points, altitude, speed, acceleration):
     v = Vehicle(speed=speed, acceleration=acceleration)
     pts = np.array(points, float)
-    least = least_flight_time(path_length(pts), v, altitude)
+    least = least_flight_time(moving_length(pts), v, altitude)
     assert least <= flight_time(pts, v, altitude).total * (1 + 1e-12)
 
 
@@ -228,7 +229,7 @@ def test_no_path_once_round_a_loop_beats_the_loops_least_flight_time(
     loop = ring.loops(np.array([where * ring.perimeter]), ccw)[0]
     pts = np.concatenate([np.array(before, float), loop, np.array(after, float)])
     v = Vehicle(speed=speed, acceleration=acceleration)
-    least = least_flight_time(path_length(pts), v, altitude, ring.vertices)
+    least = least_flight_time(moving_length(pts), v, altitude, ring.vertices)
     assert least <= flight_time(pts, v, altitude).total * (1 + 1e-12)
 
 

@@ -150,12 +150,19 @@ def flight_time(
     )
 
 
+def moving_length(points: np.ndarray) -> float:
+    """Length (m) of a polyline's moves: its steps longer than :data:`MOVING_M`."""
+    steps = segment_lengths(points)
+    return float(steps[steps > MOVING_M].sum())
+
+
 def least_flight_time(
     length: float, vehicle: Vehicle, altitude: float = 0.0, loop: np.ndarray | None = None
 ) -> float:
     """A lower bound (s) of :func:`flight_time` for any path of ``length`` metres flown at
     ``altitude`` (m): the whole length at cruise speed (a run from rest to rest never beats
-    it), no yaw, and the take-off and landing.
+    it), no yaw, and the take-off and landing. ``length`` counts the moves the model flies
+    (see :func:`moving_length`): steps no longer than :data:`MOVING_M` take no time.
 
     With ``loop``, an open vertex ring ``(n, 2)`` (m) that the path flies once round,
     joining and leaving it at one point, the bound adds what the loop's own corners cost:
