@@ -7,12 +7,16 @@ with growth exponents, peak memory and, when installed, the opencoverage peer.
 
 Fields: regular n-gons of radius 50 m (circle-like, fixed size) at r = 5 m for the vertex
 sweep; regular octagons of radius ``lines x r`` at r = 1 m for the line sweep (about
-``lines`` flight lines). Each figure is the median of ``--repeats`` planning calls (a
+``lines`` flight lines). Each figure comes from ``--repeats`` planning calls per round (a
 tenth as many above 200 vertices or lines; the call alone: validation, erosion, search and
-the path) after a few warm-up calls, with the interquartile range as the spread. The
-growth exponent is the slope of log(time) against log(size) over sizes from 20 up. Peak
-memory is Python's (tracemalloc, numpy's arrays included; GEOS's own allocations are not
-seen) for one call at each size, and the process's peak resident set.
+the path), each run of them after a few warm-up calls. The calls are made in ``--rounds``
+rounds, each round timing every field and planner in turn, and the figure is the median of
+the round medians, with the lowest and highest round median as the spread: a neighbour on
+a shared machine slows whole stretches of seconds (by up to 40 % here), which then spoil
+one round of every cell rather than every round of one. The growth exponent is the slope
+of log(time) against log(size) over sizes from 20 up. Peak memory is Python's
+(tracemalloc, numpy's arrays included; GEOS's own allocations are not seen) for one call
+at each size, and the process's peak resident set.
 
 The peer is opencoverage's ``optimal_sweep`` pattern (its own rotation search over 10,000
 angles and back-and-forth lines over the field) at the same line spacing 2 r; the ratios
@@ -51,19 +55,31 @@ def ngon(vertices: int, radius: float) -> np.ndarray:
 
 WARM_UP = 3
 """Calls made before timing (imports, caches and branch predictors settle)."""
+ROUNDS = 5
 
 
-def timed(function, repeats: int) -> tuple[float, float, float]:
-    """Median, first and third quartile of the call's wall time (ms), after warming up."""
-    for _ in range(WARM_UP):
-        function()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        function()
-        times.append(1000.0 * (time.perf_counter() - t0))
-    q1, _, q3 = statistics.quantiles(times, n=4) if len(times) > 1 else (times[0],) * 3
-    return statistics.median(times), q1, q3
+def timed_rounds(calls: list, repeats: list[int], rounds: int = ROUNDS) -> list[tuple[float, float, float]]:
+    """Per call: the median over ``rounds`` rounds of the median wall time (ms) of its
+    ``repeats`` calls in that round, and the lowest and highest round median. Each round
+    times every call in turn, each after ``WARM_UP`` untimed calls, so a slow stretch of the
+    machine spoils one round of many calls rather than every round of one."""
+    medians: list[list[float]] = [[] for _ in calls]
+    for _ in range(rounds):
+        for function, count, found in zip(calls, repeats, medians, strict=True):
+            for _ in range(WARM_UP):
+                function()
+            times = []
+            for _ in range(count):
+                t0 = time.perf_counter()
+                function()
+                times.append(1000.0 * (time.perf_counter() - t0))
+            found.append(statistics.median(times))
+    return [(statistics.median(found), min(found), max(found)) for found in medians]
+
+
+def timed(function, repeats: int, rounds: int = ROUNDS) -> tuple[float, float, float]:
+    """:func:`timed_rounds` of one call."""
+    return timed_rounds([function], [repeats], rounds)[0]
 
 
 def peak_kib(function) -> float:
@@ -102,10 +118,9 @@ def peer():
     return plan
 
 
-def sweep(kind: str, sizes: list[int], planners, repeats: int, peer_plan) -> dict:
-    rows = {}
+def sweep(kind: str, sizes: list[int], planners, repeats: int, rounds: int, peer_plan) -> dict:
+    cells = []
     for name in [*planners, *(["opencoverage"] if peer_plan else [])]:
-        rows[name] = []
         for size in sizes:
             ring = ngon(size, 50.0) if kind == "vertices" else ngon(8, float(size))
             radius = 5.0 if kind == "vertices" else 1.0
@@ -117,30 +132,36 @@ def sweep(kind: str, sizes: list[int], planners, repeats: int, peer_plan) -> dic
                     ring, radius=radius, method=name
                 )
                 length = float(np.hypot(*np.diff(call().waypoints, axis=0).T).sum())
-            median, q1, q3 = timed(call, repeats if size <= 200 else max(3, repeats // 10))
-            rows[name].append(
-                {
-                    "size": size,
-                    "median_ms": median,
-                    "q1_ms": q1,
-                    "q3_ms": q3,
-                    "peak_kib": peak_kib(call),
-                    "length_m": length,
-                }
-            )
-            print(f"  {kind} {size:5d} {name:12s} {median:9.3f} ms  [{q1:.3f}, {q3:.3f}]", flush=True)
+            cells.append((name, size, call, length))
+    print(f"  {kind}: {len(cells)} cells x {rounds} rounds", flush=True)
+    counts = [repeats if size <= 200 else max(3, repeats // 10) for _, size, _, _ in cells]
+    figures = timed_rounds([call for _, _, call, _ in cells], counts, rounds)
+    rows: dict = {}
+    for (name, size, call, length), (median, low, high) in zip(cells, figures, strict=True):
+        rows.setdefault(name, []).append(
+            {
+                "size": size,
+                "median_ms": median,
+                "low_ms": low,
+                "high_ms": high,
+                "peak_kib": peak_kib(call),
+                "length_m": length,
+            }
+        )
+        print(f"  {kind} {size:5d} {name:12s} {median:9.3f} ms  [{low:.3f}, {high:.3f}]", flush=True)
     return rows
 
 
-def search_sweep(sizes: list[int], repeats: int) -> list[dict]:
+def search_sweep(sizes: list[int], repeats: int, rounds: int) -> list[dict]:
     """The paper's direction search alone (every edge's rotating-calipers sweep of the eroded
     field, costed in closed form by :func:`~sprayplan.sweep.frontier_sweeps`), per size."""
+    rings = [convex_ring(erode(Polygon(ngon(size, 50.0)), 5.0)) for size in sizes]
+    calls = [lambda ring=ring: frontier_sweeps(ring, 5.0) for ring in rings]
+    figures = timed_rounds(calls, [repeats] * len(sizes), rounds)
     rows = []
-    for size in sizes:
-        ring = convex_ring(erode(Polygon(ngon(size, 50.0)), 5.0))
-        median, q1, q3 = timed(lambda ring=ring: frontier_sweeps(ring, 5.0), repeats)
-        rows.append({"size": size, "median_ms": median, "q1_ms": q1, "q3_ms": q3})
-        print(f"  search   {size:5d} {median:9.3f} ms  [{q1:.3f}, {q3:.3f}]", flush=True)
+    for size, (median, low, high) in zip(sizes, figures, strict=True):
+        rows.append({"size": size, "median_ms": median, "low_ms": low, "high_ms": high})
+        print(f"  search   {size:5d} {median:9.3f} ms  [{low:.3f}, {high:.3f}]", flush=True)
     return rows
 
 
@@ -172,12 +193,12 @@ def table(kind: str, rows: dict) -> str:
     names = list(rows)
     sizes = [r["size"] for r in rows[names[0]]]
     lines = [
-        "| " + kind + " | " + " | ".join(f"{n} ms (IQR)" for n in names) + " |",
+        "| " + kind + " | " + " | ".join(f"{n} ms (rounds)" for n in names) + " |",
         "|---:|" + "---:|" * len(names),
     ]
     for k, size in enumerate(sizes):
         cells = [
-            f"{rows[n][k]['median_ms']:.2f} ({rows[n][k]['q1_ms']:.2f}-{rows[n][k]['q3_ms']:.2f})"
+            f"{rows[n][k]['median_ms']:.2f} ({rows[n][k]['low_ms']:.2f}-{rows[n][k]['high_ms']:.2f})"
             for n in names
         ]
         lines.append(f"| {size} | " + " | ".join(cells) + " |")
@@ -202,8 +223,8 @@ def figure(results: dict, out: Path) -> Path:
                 sizes,
                 [r["median_ms"] for r in rows],
                 yerr=[
-                    [r["median_ms"] - r["q1_ms"] for r in rows],
-                    [r["q3_ms"] - r["median_ms"] for r in rows],
+                    [r["median_ms"] - r["low_ms"] for r in rows],
+                    [r["high_ms"] - r["median_ms"] for r in rows],
                 ],
                 marker="o",
                 ms=3,
@@ -223,7 +244,7 @@ def figure(results: dict, out: Path) -> Path:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(label)
-        ax.set_ylabel("planning time (ms, median)")
+        ax.set_ylabel("planning time (ms, median of round medians)")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     fig.tight_layout()
@@ -235,12 +256,13 @@ def main() -> None:
     parser.add_argument("--planners", default=",".join(PLANNERS))
     parser.add_argument("--vertices", default="3,4,6,10,20,50,100,200,500,1000")
     parser.add_argument("--lines", default="10,20,50,100,200,500,1000")
-    parser.add_argument("--repeats", type=int, default=101)
+    parser.add_argument("--repeats", type=int, default=41, help="calls per field and round")
+    parser.add_argument("--rounds", type=int, default=ROUNDS)
     parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
     parser.add_argument("--out", default="benchmarks/out", help="directory for performance.json and .png")
     args = parser.parse_args()
     if args.quick:
-        args.vertices, args.lines, args.repeats = "10,100,1000", "10,100,1000", 3
+        args.vertices, args.lines, args.repeats, args.rounds = "10,100,1000", "10,100,1000", 3, 2
     planners = [p for p in args.planners.split(",") if p]
     peer_plan = peer()
     print(
@@ -253,10 +275,17 @@ def main() -> None:
     )
     results = {
         "vertices": sweep(
-            "vertices", [int(v) for v in args.vertices.split(",")], planners, args.repeats, peer_plan
+            "vertices",
+            [int(v) for v in args.vertices.split(",")],
+            planners,
+            args.repeats,
+            args.rounds,
+            peer_plan,
         ),
-        "lines": sweep("lines", [int(v) for v in args.lines.split(",")], planners, args.repeats, peer_plan),
-        "search": search_sweep([int(v) for v in args.vertices.split(",")], args.repeats),
+        "lines": sweep(
+            "lines", [int(v) for v in args.lines.split(",")], planners, args.repeats, args.rounds, peer_plan
+        ),
+        "search": search_sweep([int(v) for v in args.vertices.split(",")], args.repeats, args.rounds),
     }
     print()
     print(table("vertices", results["vertices"]))

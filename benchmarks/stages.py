@@ -4,11 +4,13 @@ timed alone on the same regular n-gon (radius 50 m, r = 5 m) as ``performance.py
     python benchmarks/stages.py                  # 10 vertices
     python benchmarks/stages.py --vertices 1000
 
-Each figure is the median of ``--repeats`` calls after a few warm-up calls (as
-``performance.py`` times). Erosion gets a freshly validated field each call, as a plan does
-(erosions are cached per field), so its line includes validation. The stages are parts of
-the whole call; what they leave out is the glue between them (default start point, route
-choice, building the chosen route).
+Each figure is timed as ``performance.py`` times: the median of the medians of
+``--repeats`` calls in each of its rounds. Erosion gets a freshly validated field each
+call, as a plan does (erosions are cached per field), so its line includes validation. The
+stages are parts of the whole call; what they leave out is the glue between them (default
+start point, route choice, building the chosen route). The last line is the whole
+``spray`` call with its route batch and its length bound answered from a first call's
+results: what is left however fast those two stages were made (compiled, say).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import argparse
 import datetime
 
 import numpy as np
-from performance import ngon, timed  # the same fields and timing as the table
+from performance import ngon, timed_rounds  # the same fields and timing as the table
 
 import sprayplan
 from sprayplan.field import Field
@@ -25,6 +27,7 @@ from sprayplan.flight import Vehicle
 from sprayplan.footprint import GroundFootprint
 from sprayplan.planners import spray as spray_planner
 from sprayplan.planners.paper import ShortestFrontierRoute
+from sprayplan.planners.spray import timed_ring_routes
 from sprayplan.sweep import frontier_sweeps
 
 RADIUS_M = 5.0
@@ -40,7 +43,7 @@ def stages(ring: np.ndarray) -> list[tuple[str, object]]:
     chosen = spray_planner.promising_directions(regions.m2, len(regions.m1), angles, RADIUS_M, Vehicle())
     plane = spray_planner._plane(GroundFootprint.circle(RADIUS_M), 0.0)
     start = m1[0]
-    batch = spray_planner.timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0)
+    batch = timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0)
     return [
         ("whole call, paper", lambda: sprayplan.plan(ring, radius=RADIUS_M, method="paper")),
         ("whole call, spray", lambda: sprayplan.plan(ring, radius=RADIUS_M, method="spray")),
@@ -49,26 +52,56 @@ def stages(ring: np.ndarray) -> list[tuple[str, object]]:
         ("paper's direction search (frontier_sweeps)", lambda: frontier_sweeps(m1, RADIUS_M)),
         (
             f"spray: 16 routes x {len(chosen)} directions ({len(batch.points)} points) laid out and timed",
-            lambda: spray_planner.timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0),
+            lambda: timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0),
         ),
         (
             "spray: the paper's shortest route as length bound",
             lambda: ShortestFrontierRoute(m1, RADIUS_M, start, start),
         ),
+        ("whole call, spray, batch and bound precomputed", without_batch_and_bound(ring)),
     ]
+
+
+def without_batch_and_bound(ring: np.ndarray):
+    """The whole ``spray`` call with its two array-heavy stages answered from a first call's
+    results (swapped into the planner's module for each call only)."""
+    first = {}
+
+    def batch(*args):
+        if "batch" not in first:
+            first["batch"] = timed_ring_routes(*args)
+        return first["batch"]
+
+    def bound(*args):
+        if "bound" not in first:
+            first["bound"] = ShortestFrontierRoute(*args)
+        return first["bound"]
+
+    def call():
+        spray_planner.timed_ring_routes, spray_planner.ShortestFrontierRoute = batch, bound
+        try:
+            return sprayplan.plan(ring, radius=RADIUS_M, method="spray")
+        finally:
+            spray_planner.timed_ring_routes = timed_ring_routes
+            spray_planner.ShortestFrontierRoute = ShortestFrontierRoute
+
+    return call
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vertices", type=int, default=10)
-    parser.add_argument("--repeats", type=int, default=301)
+    parser.add_argument("--repeats", type=int, default=101, help="calls per stage and round")
     args = parser.parse_args()
     ring = ngon(args.vertices, 50.0)
     print(
         f"# stages of one plan, {args.vertices}-gon, r = {RADIUS_M:g} m, {datetime.date.today().isoformat()}"
     )
-    for label, function in stages(ring):
-        print(f"{label:55s} {timed(function, args.repeats)[0]:8.3f} ms", flush=True)
+    labels, calls = zip(*stages(ring), strict=True)
+    for label, (median, low, high) in zip(
+        labels, timed_rounds(list(calls), [args.repeats] * len(calls)), strict=True
+    ):
+        print(f"{label:55s} {median:8.3f} ms  [{low:.3f}, {high:.3f}]")
 
 
 if __name__ == "__main__":
