@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.evaluate import evaluate, evaluate_path, excursion, robust, sprayed_region
+from sprayplan.evaluate import _straightened, evaluate, evaluate_path, excursion, robust, sprayed_region
 from sprayplan.flight import (
     Vehicle,
     flight_time,
@@ -172,6 +172,34 @@ def test_a_headland_ring_round_an_obstacle_does_not_wet_it():
     wet = sprayed_region(ring, np.ones(len(ring) - 1, bool), 1.3184249237610546)
     assert wet.intersection(obstacle).area == 0.0
     assert len(wet.interiors) == 1
+
+
+@given(
+    st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=2, max_size=8),
+    st.integers(2, 40),
+    st.floats(0.2, 5.0),
+)
+def test_a_densely_sampled_path_wets_what_its_corners_do(corners, samples, radius):
+    corners = np.array(corners)
+    steps = np.hypot(*np.diff(corners, axis=0).T)
+    assume(np.all(steps > 1e-3))
+    # every leg cut into `samples` collinear steps, as the autopilot model samples a flight
+    t = np.arange(samples) / samples
+    dense = np.vstack(
+        [*(a + t[:, None] * (b - a) for a, b in zip(corners[:-1], corners[1:], strict=True)), corners[-1:]]
+    )
+    sparse_wet = sprayed_region(corners, np.ones(len(corners) - 1, bool), radius)
+    dense_wet = sprayed_region(dense, np.ones(len(dense) - 1, bool), radius)
+    scale = max(1.0, float(np.ptp(corners, axis=0).max()))
+    assert shapely.symmetric_difference(sparse_wet, dense_wet).area <= 1e-9 * scale * scale
+    assert len(_straightened(dense)) <= len(corners)
+
+
+def test_a_path_that_doubles_back_keeps_its_turning_point():
+    there_and_back = np.array([[0.0, 0.0], [10.0, 0.0], [4.0, 0.0]])
+    assert len(_straightened(there_and_back)) == 3
+    wet = sprayed_region(there_and_back, np.array([True, True]), 1.0)
+    assert wet.bounds[2] == pytest.approx(11.0)
 
 
 @given(

@@ -115,6 +115,24 @@ def _as_line(points: np.ndarray) -> BaseGeometry:
     return LineString(points)
 
 
+STRAIGHT_ON = 1e-12
+"""A vertex where a polyline turns by less than this (rad) goes straight on."""
+
+
+def _straightened(points: np.ndarray) -> np.ndarray:
+    """A polyline of distinct consecutive points ``(n, 2)`` without the vertices where it
+    goes straight on (the swept footprint of the two segments is that of the one they
+    make): the autopilot model samples its flights every few centimetres, and sweeping
+    thousands of collinear steps one by one is what made judging a flight slow."""
+    if len(points) < 3:
+        return points
+    a, b = points[1:-1] - points[:-2], points[2:] - points[1:-1]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    straight = (dot > 0.0) & (np.abs(cross) <= STRAIGHT_ON * dot)
+    return points[np.concatenate([[True], ~straight, [True]])]
+
+
 def _swept(run: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Footprint swept along one run: the union of the footprint swept along each of its
     segments, which is the Minkowski sum exactly. GEOS's buffer of a whole polyline is not
@@ -125,7 +143,8 @@ def _swept(run: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     moves = np.linalg.norm(np.diff(coords, axis=0), axis=1) > 1e-12
     if not moves.any():
         return sweep_by(Point(coords[0]), footprint)
-    segments = shapely.linestrings(np.stack([coords[:-1][moves], coords[1:][moves]], axis=1))
+    coords = _straightened(np.concatenate([coords[:1], coords[1:][moves]]))
+    segments = shapely.linestrings(np.stack([coords[:-1], coords[1:]], axis=1))
     shapes = sweep_by(segments, footprint)
     try:
         return shapely.union_all(shapes)

@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 
@@ -113,6 +111,10 @@ class ShortestPaths:
         dense[n + ns :, n : n + ns] = direct.T
         np.fill_diagonal(dense, np.inf)
         finite = np.isfinite(dense)
+        # here: scipy is most of sprayplan's import time, and only fields with obstacles need it
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import dijkstra
+
         graph = csr_matrix((dense[finite], np.nonzero(finite)), shape=dense.shape)
         distances, predecessors = dijkstra(
             graph, directed=False, indices=np.arange(n, n + ns), return_predecessors=True

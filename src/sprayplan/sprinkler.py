@@ -16,7 +16,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .errors import FitError, InputError
 
@@ -172,6 +171,8 @@ def fit_paraboloid(drops: np.ndarray, altitude: float | None = None) -> FitResul
     h0 = float(z.max()) if fit_altitude else altitude
     scale = float(np.mean(columns[0] + columns[1])) or 1.0
     p0 = np.array([h0 / scale, h0 / scale] + ([h0] if fit_altitude else []))
+    from scipy.optimize import least_squares  # here: scipy is most of sprayplan's import time
+
     solution = least_squares(residuals, p0, jac=lambda _p: jacobian, method="lm")
     if not solution.success:
         raise FitError(f"Levenberg-Marquardt did not converge: {solution.message}")
