@@ -21,7 +21,7 @@ from sprayplan.flight import (
     trapezoid_time,
 )
 from sprayplan.polyline import path_length
-from sprayplan.region import convex_ring
+from sprayplan.region import QUAD_SEGS, convex_ring
 from sprayplan.ring import Ring
 
 from .conftest import convex_polygons
@@ -188,11 +188,13 @@ def test_a_densely_sampled_path_wets_what_its_corners_do(corners, samples, radiu
     dense = np.vstack(
         [*(a + t[:, None] * (b - a) for a, b in zip(corners[:-1], corners[1:], strict=True)), corners[-1:]]
     )
-    sparse_wet = sprayed_region(corners, np.ones(len(corners) - 1, bool), radius)
-    dense_wet = sprayed_region(dense, np.ones(len(dense) - 1, bool), radius)
+    legs = shapely.linestrings(np.stack([corners[:-1], corners[1:]], axis=1))
+    expected = shapely.union_all(shapely.buffer(legs, radius, quad_segs=QUAD_SEGS))
+    wet = sprayed_region(dense, np.ones(len(dense) - 1, bool), radius)
     scale = max(1.0, float(np.ptp(corners, axis=0).max()))
-    assert shapely.symmetric_difference(sparse_wet, dense_wet).area <= 1e-9 * scale * scale
-    assert len(_straightened(dense)) <= len(corners)
+    assert shapely.symmetric_difference(expected, wet).area <= 1e-9 * scale * scale
+    kept = _straightened(dense)  # only the sampled points between corners go
+    assert np.all(np.isin(kept.view(complex), corners.view(complex)))
 
 
 def test_a_path_that_doubles_back_keeps_its_turning_point():
