@@ -7,12 +7,13 @@ import json
 
 import numpy as np
 import pytest
+import shapely
 from pymavlink import mavwp
 from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.cli import main
-from sprayplan.errors import InputError
+from sprayplan.errors import FieldError, InputError
 from sprayplan.export import export
 from sprayplan.field import Field
 from sprayplan.formats import read_field, read_zones
@@ -98,6 +99,79 @@ def test_written_plan_reads_back_as_its_field(tmp_path):
     assert again.polygon.area == pytest.approx(field.polygon.area, rel=2e-4)
     assert again.target.area == pytest.approx(field.target.area, rel=2e-4)
     assert len(again.polygon.interiors) == 1 and len(again.no_spray) == 1
+
+
+ROAD = _square(-2, -15, 2, 15)  # an obstacle that cuts FIELD in two
+EAST, WEST = _square(5, -5, 25, 5), _square(-25, -5, -5, 5)
+
+
+def _parts(field: Field) -> list[float]:
+    return sorted(part.area for part in field.parts)
+
+
+@pytest.mark.parametrize("suffix", [".geojson", ".kml"])
+def test_a_field_cut_in_two_reads_back_from_its_plan_file(tmp_path, suffix):
+    field = Field.from_geodetic(FIELD, ORIGIN, holes=[ROAD])
+    assert len(field.parts) == 2
+    plan = sprayplan.plan(field, radius=1.5)
+    again = read_field(export(plan, tmp_path / f"plan{suffix}"))
+    # coordinates are written to 1e-8 degree (about 1 mm)
+    np.testing.assert_allclose(_parts(again), _parts(field), rtol=2e-4)
+    moved = shapely.MultiPolygon(
+        [Polygon(field.to_local(again.to_geodetic(np.asarray(p.exterior.coords)))) for p in again.parts]
+    )
+    assert moved.symmetric_difference(field.polygon).area < 0.2  # 1 mm along 110 m of edges
+    assert len(sprayplan.plan(again, radius=1.5).missions) == len(plan.missions) == 2
+
+
+def _ring(latlon) -> list:
+    """A closed GeoJSON ring (``[lon, lat]`` positions) of ``(lat, lon)`` rows."""
+    return [[float(lon), float(lat)] for lat, lon in np.vstack([latlon, latlon[:1]])]
+
+
+def test_a_multipolygon_feature_is_one_field_in_two_parts(tmp_path):
+    geometry = {"type": "MultiPolygon", "coordinates": [[_ring(EAST)], [_ring(WEST)]]}
+    path = tmp_path / "parcels.geojson"
+    path.write_text(json.dumps({"type": "Feature", "properties": {"name": "parcels"}, "geometry": geometry}))
+    field = read_field(path)
+    assert field.name == "parcels"
+    np.testing.assert_allclose(_parts(field), [200.0, 200.0], rtol=1e-4)
+    plan = sprayplan.plan(field, radius=1.0)
+    assert len(plan.missions) == 2
+    homes = [
+        [
+            k
+            for k, part in enumerate(field.parts)
+            if part.buffer(1e-6).covers(shapely.multipoints(m.waypoints))
+        ]
+        for m in plan.missions
+    ]
+    assert sorted(homes) == [[0], [1]]  # a mission inside each part
+
+
+def test_a_kml_placemark_of_two_polygons_is_one_field_in_two_parts(tmp_path):
+    def polygon(latlon):
+        closed = np.vstack([latlon, latlon[:1]])
+        coordinates = " ".join(f"{lon},{lat},0" for lat, lon in closed)
+        ring = f"<LinearRing><coordinates>{coordinates}</coordinates></LinearRing>"
+        return f"<Polygon><outerBoundaryIs>{ring}</outerBoundaryIs></Polygon>"
+
+    path = tmp_path / "parcels.kml"
+    path.write_text(
+        '<?xml version="1.0"?><kml xmlns="http://www.opengis.net/kml/2.2"><Document><Placemark>'
+        f"<name>parcels</name><MultiGeometry>{polygon(EAST)}{polygon(WEST)}</MultiGeometry>"
+        "</Placemark></Document></kml>"
+    )
+    np.testing.assert_allclose(_parts(read_field(path)), [200.0, 200.0], rtol=1e-4)
+    assert len(read_zones(path)) == 2
+
+
+def test_overlapping_parts_are_refused_by_name(tmp_path):
+    geometry = {"type": "MultiPolygon", "coordinates": [[_ring(FIELD)], [_ring(EAST)]]}
+    path = tmp_path / "overlap.geojson"
+    path.write_text(json.dumps(geometry))
+    with pytest.raises(FieldError, match="parts overlap"):
+        read_field(path)
 
 
 def test_fences_carry_the_obstacle_as_an_exclusion_polygon(tmp_path):

@@ -170,14 +170,17 @@ def _rings_of(polygon: object) -> tuple[object, list[object]]:
     return polygon, []
 
 
-def build_field_geometry(polygon: object, holes: Sequence[object] = (), require_convex: bool = False):
-    """The field's geometry: the exterior (or the parts of a MultiPolygon) less its holes
-    (obstacles), validated ring by ring.
+def build_field_geometry(
+    polygon: object, holes: Sequence[object] = (), require_convex: bool = False, parts: Sequence[object] = ()
+):
+    """The field's geometry: the exterior (or the parts of a MultiPolygon), with the outer
+    rings ``parts`` of further parts, less its holes (obstacles), validated ring by ring.
 
     Holes may touch or cross the boundary (the field then gets a notch) and may cut the field
     into pieces (a MultiPolygon); a hole that leaves nothing is refused, as is one entirely
-    outside the field."""
+    outside the field, and parts that overlap."""
     shapes = list(polygon.geoms) if isinstance(polygon, shapely.MultiPolygon) else [polygon]
+    shapes.extend(parts)
     outers, inner = [], []
     for k, shape in enumerate(shapes):
         exterior, shape_holes = _rings_of(shape)
@@ -230,12 +233,14 @@ class Field:
         require_convex: bool = False,
         holes: Sequence[object] = (),
         no_spray: Sequence[object] = (),
+        parts: Sequence[object] = (),
     ) -> Field:
         """Validate a polygon given in local ENU metres (sequence of pairs or shapely);
-        ``holes`` and ``no_spray`` are further polygons (obstacles, zones not to spray)."""
+        ``holes`` and ``no_spray`` are further polygons (obstacles, zones not to spray),
+        ``parts`` the outer rings of further parts of a field in several pieces."""
         if isinstance(polygon, Field):
             return polygon
-        geometry = build_field_geometry(polygon, holes, require_convex)
+        geometry = build_field_geometry(polygon, holes, require_convex, parts)
         zones = tuple(
             clean_polygon(_rings_of(z)[0], f"no-spray zone {k + 1}", require_convex=False)
             for k, z in enumerate(no_spray)
@@ -251,15 +256,20 @@ class Field:
         require_convex: bool = False,
         holes: Sequence[np.ndarray] = (),
         no_spray: Sequence[np.ndarray] = (),
+        parts: Sequence[np.ndarray] = (),
     ) -> Field:
-        """Field from ``(lat, lon)`` degrees (holes and no-spray zones likewise); the origin
-        defaults to the exterior vertices' mean."""
-        latlon = np.asarray(latlon, dtype=float)
-        if latlon.ndim != 2 or latlon.shape[1] != 2 or len(latlon) == 0:
-            raise FieldError("field needs a list of (lat, lon) vertices")
+        """Field from ``(lat, lon)`` degrees (holes, no-spray zones and the outer rings of
+        further ``parts`` likewise); the origin defaults to the mean of the outer rings'
+        vertices."""
+        outers = [np.asarray(rows, dtype=float) for rows in (latlon, *parts)]
+        for k, rows in enumerate(outers):
+            if rows.ndim != 2 or rows.shape[1] != 2 or len(rows) == 0:
+                what = "field" if k == 0 else f"field part {k + 1}"
+                raise FieldError(f"{what} needs a list of (lat, lon) vertices")
         if origin is None:
-            lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(latlon[:, 1]))))))
-            origin = GeodeticPoint(float(np.mean(latlon[:, 0])), lon0)
+            every = np.concatenate(outers)
+            lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(every[:, 1]))))))
+            origin = GeodeticPoint(float(np.mean(every[:, 0])), lon0)
 
         def local(rows: np.ndarray) -> np.ndarray:
             rows = np.asarray(rows, float)
@@ -267,12 +277,13 @@ class Field:
             return np.column_stack([east, north])
 
         return cls.from_local(
-            local(latlon),
+            local(outers[0]),
             origin,
             name,
             require_convex,
             [local(h) for h in holes],
             [local(z) for z in no_spray],
+            [local(rows) for rows in outers[1:]],
         )
 
     def eroded(self, radius: float, target: bool = False) -> BaseGeometry:

@@ -53,16 +53,18 @@ def _members(node: dict, key: str, source: str, kind: str) -> list:
     return value
 
 
-def _polygons(node: object, source: str) -> list[tuple[list, str, str]]:
-    """All Polygon coordinate arrays in a GeoJSON object, with their feature names and
-    roles (see :data:`ROLES`)."""
-    if not isinstance(node, dict) or not isinstance(node.get("type"), str):
+def _shapes(node: object, source: str) -> list[tuple[list, str, str]]:
+    """Every Polygon and MultiPolygon in a GeoJSON object: its polygons' coordinate arrays,
+    with its feature's name and role (see :data:`ROLES`)."""
+    if not isinstance(node, dict):
+        raise InputError(f"{source}: expected a GeoJSON object, got {short(node)}")
+    if "type" not in node:
         raise InputError(f"{source}: not a GeoJSON object (no 'type'): {short(node)}")
     kind = node["type"]
     if kind == "FeatureCollection":
         found = []
         for feature in _members(node, "features", source, kind):
-            found.extend(_polygons(feature, source))
+            found.extend(_shapes(feature, source))
         return found
     if kind == "Feature":
         geometry = node.get("geometry")
@@ -73,23 +75,24 @@ def _polygons(node: object, source: str) -> list[tuple[list, str, str]]:
             raise InputError(f"{source}: a feature's 'properties' must be an object, got {short(properties)}")
         name = str(properties.get("name", "field"))
         role = str(properties.get("role", "field")).strip().lower()
-        polygons = _polygons(geometry, source)
-        if not polygons or role in SKIPPED_ROLES:
+        shapes = _shapes(geometry, source)
+        if not shapes or role in SKIPPED_ROLES:
             return []
         if role not in ROLES:
             raise InputError(
                 f"{source}: feature {name!r} has role {role!r}; use one of {', '.join(sorted(ROLES))} "
                 "(or no role for the field)"
             )
-        return [(coords, name, ROLES[role]) for coords, _, _ in polygons]
+        return [(polygons, name, ROLES[role]) for polygons, _, _ in shapes]
     if kind == "Polygon":
-        return [(_members(node, "coordinates", source, kind), "field", "field")]
+        return [([_members(node, "coordinates", source, kind)], "field", "field")]
     if kind == "MultiPolygon":
-        return [(coords, "field", "field") for coords in _members(node, "coordinates", source, kind)]
+        polygons = _members(node, "coordinates", source, kind)
+        return [(polygons, "field", "field")] if polygons else []
     if kind == "GeometryCollection":
         found = []
         for geometry in _members(node, "geometries", source, kind):
-            found.extend(_polygons(geometry, source))
+            found.extend(_shapes(geometry, source))
         return found
     return []
 
@@ -111,33 +114,45 @@ def _rings(coordinates: object, source: str) -> list[np.ndarray]:
 
 
 def read_field(path: Path) -> FieldShape:
-    """The field polygon of a GeoJSON Polygon, Feature or FeatureCollection, with its inner
-    rings and any features of role ``obstacle`` as holes and of role ``no-spray`` as
-    no-spray zones."""
+    """The field of a GeoJSON Polygon, MultiPolygon (a field in several parts), Feature or
+    FeatureCollection, with its inner rings and any features of role ``obstacle`` as holes
+    and of role ``no-spray`` as no-spray zones."""
     source = str(path)
-    polygons = _polygons(_document(path), source)
-    fields = [p for p in polygons if p[2] == "field"]
+    shapes = _shapes(_document(path), source)
+    fields = [s for s in shapes if s[2] == "field"]
     if not fields:
         raise InputError(f"{source}: no Polygon found; draw the field as a polygon")
     if len(fields) > 1:
         raise InputError(
             f"{source}: contains {len(fields)} field polygons; sprayplan plans one field at a "
-            "time, so keep one per file (mark obstacles and no-spray zones with a 'role' property)"
+            "time, so keep one per file (a field in several parts is one MultiPolygon; mark "
+            "obstacles and no-spray zones with a 'role' property)"
         )
-    coordinates, name, _ = fields[0]
-    rings = _rings(coordinates, source)
-    holes = [*rings[1:], *[_rings(c, source)[0] for c, _, role in polygons if role == "hole"]]
-    zones = tuple(_rings(c, source)[0] for c, _, role in polygons if role == "no-spray")
-    return FieldShape(rings[0], tuple(holes), name, source, no_spray=zones)
+    polygons, name, _ = fields[0]
+    rings = [_rings(coordinates, source) for coordinates in polygons]
+    holes = [*(hole for polygon in rings for hole in polygon[1:]), *_outer_rings(shapes, source, "hole")]
+    zones = tuple(_outer_rings(shapes, source, "no-spray"))
+    parts = tuple(polygon[0] for polygon in rings[1:])
+    return FieldShape(rings[0][0], tuple(holes), name, source, no_spray=zones, parts=parts)
+
+
+def _outer_rings(shapes: list, source: str, role: str | None = None) -> list[np.ndarray]:
+    """The outer ring of every polygon of the ``shapes`` of ``role`` (``None``: any)."""
+    return [
+        _rings(coordinates, source)[0]
+        for polygons, _, shape_role in shapes
+        if role is None or shape_role == role
+        for coordinates in polygons
+    ]
 
 
 def read_polygons(path: Path) -> list[np.ndarray]:
     """The outer ring of every polygon in the file, whatever its role."""
     source = str(path)
-    polygons = _polygons(_document(path), source)
-    if not polygons:
+    shapes = _shapes(_document(path), source)
+    if not shapes:
         raise InputError(f"{source}: no Polygon found")
-    return [_rings(c, source)[0] for c, _, _ in polygons]
+    return _outer_rings(shapes, source)
 
 
 def _lonlat(latlon: np.ndarray) -> list[list[float]]:

@@ -1,7 +1,8 @@
 """KML (Google Earth): field polygons in, plans out. Coordinates are ``lon,lat[,alt]``.
 
-The field is the first Placemark Polygon; its inner rings are holes (obstacles), as are
-Placemarks named ``obstacle ...``; Placemarks named ``no-spray ...`` are no-spray zones.
+The field is the first Placemark with a Polygon, every Polygon of it a part of the field
+(a MultiGeometry: a field in several pieces); their inner rings are holes (obstacles), as
+are Placemarks named ``obstacle ...``; Placemarks named ``no-spray ...`` are no-spray zones.
 A plan is written as a Document with the field, its no-spray zones, the eroded field, and
 for every mission the spray legs (green), the transit legs (grey), the whole path at its
 altitudes above ground, and the start and end points.
@@ -60,7 +61,8 @@ ZONE_PREFIXES = {"no-spray": "no-spray", "no spray": "no-spray", "nospray": "no-
 """Placemarks whose name starts with one of these are no-spray zones or obstacles."""
 
 
-def _placemarks(path: Path) -> tuple[str, list[tuple[str, ET.Element]]]:
+def _placemarks(path: Path) -> tuple[str, list[tuple[str, list[ET.Element]]]]:
+    """The file's text, and every Placemark with a Polygon: its name and its Polygons."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except UnicodeDecodeError:
@@ -73,8 +75,9 @@ def _placemarks(path: Path) -> tuple[str, list[tuple[str, ET.Element]]]:
     for placemark in (n for n in root.iter() if _local(n.tag) == "Placemark"):
         name_node = _find(placemark, "name")
         name = (name_node.text or "field").strip() if name_node is not None else "field"
-        for polygon in (n for n in placemark.iter() if _local(n.tag) == "Polygon"):
-            found.append((name, polygon))
+        polygons = [n for n in placemark.iter() if _local(n.tag) == "Polygon"]
+        if polygons:
+            found.append((name, polygons))
     return text, found
 
 
@@ -83,31 +86,41 @@ def _role(name: str) -> str:
     return next((role for prefix, role in ZONE_PREFIXES.items() if lowered.startswith(prefix)), "field")
 
 
+def _outer(polygon: ET.Element, text: str, path: Path) -> np.ndarray:
+    return _ring(_find(polygon, "outerBoundaryIs"), text, path, "outer boundary")
+
+
+def _inner(polygon: ET.Element, text: str, path: Path) -> list[np.ndarray]:
+    return [
+        _ring(node, text, path, f"inner boundary {k}")
+        for k, node in enumerate(n for n in polygon if _local(n.tag) == "innerBoundaryIs")
+    ]
+
+
 def read_field(path: Path) -> FieldShape:
-    """The first Placemark polygon not named as a zone is the field (its inner rings are
-    holes); Placemarks named ``obstacle ...`` are further holes, ``no-spray ...`` no-spray
-    zones."""
+    """The first Placemark with a Polygon not named as a zone is the field (each of its
+    Polygons a part, their inner rings holes); Placemarks named ``obstacle ...`` are
+    further holes, ``no-spray ...`` no-spray zones."""
     text, placemarks = _placemarks(path)
     field = None
     holes: list[np.ndarray] = []
     zones: list[np.ndarray] = []
-    for name, polygon in placemarks:
-        exterior = _ring(_find(polygon, "outerBoundaryIs"), text, path, "outer boundary")
+    for name, polygons in placemarks:
         role = _role(name)
         if role == "hole":
-            holes.append(exterior)
+            holes.extend(_outer(polygon, text, path) for polygon in polygons)
         elif role == "no-spray":
-            zones.append(exterior)
+            zones.extend(_outer(polygon, text, path) for polygon in polygons)
         elif field is None:
-            inner = [
-                _ring(node, text, path, f"inner boundary {k}")
-                for k, node in enumerate(n for n in polygon if _local(n.tag) == "innerBoundaryIs")
-            ]
-            field = (exterior, inner, name)
+            field = (name, polygons)
     if field is None:
         raise InputError(f"{path}: no Placemark with a Polygon; draw the field as a polygon")
-    exterior, inner, name = field
-    return FieldShape(exterior, tuple([*inner, *holes]), name, str(path), no_spray=tuple(zones))
+    name, polygons = field
+    outers = [_outer(polygon, text, path) for polygon in polygons]
+    inner = [ring for polygon in polygons for ring in _inner(polygon, text, path)]
+    return FieldShape(
+        outers[0], tuple([*inner, *holes]), name, str(path), no_spray=tuple(zones), parts=tuple(outers[1:])
+    )
 
 
 def read_polygons(path: Path) -> list[np.ndarray]:
@@ -115,7 +128,7 @@ def read_polygons(path: Path) -> list[np.ndarray]:
     text, placemarks = _placemarks(path)
     if not placemarks:
         raise InputError(f"{path}: no Placemark with a Polygon")
-    return [_ring(_find(p, "outerBoundaryIs"), text, path, "outer boundary") for _, p in placemarks]
+    return [_outer(polygon, text, path) for _, polygons in placemarks for polygon in polygons]
 
 
 def _coordinates(latlon: np.ndarray, altitudes: np.ndarray | None = None) -> str:
@@ -140,18 +153,22 @@ def _style(document: ET.Element, name: str, colour: str, width: float, fill: str
     _sub(poly, "fill", "1" if fill else "0")
 
 
-def _polygon_placemark(document: ET.Element, plan: Plan, polygon, name: str, style: str) -> None:
+def _polygon_placemark(document: ET.Element, plan: Plan, geometry, name: str, style: str) -> None:
+    """One Placemark for a Polygon, or for a MultiPolygon's parts in a MultiGeometry."""
     placemark = _sub(document, "Placemark")
     _sub(placemark, "name", name)
     _sub(placemark, "styleUrl", f"#{style}")
-    shape = _sub(placemark, "Polygon")
-    _sub(shape, "altitudeMode", "clampToGround")
-    for tag, ring in [
-        ("outerBoundaryIs", polygon.exterior),
-        *[("innerBoundaryIs", h) for h in polygon.interiors],
-    ]:
-        boundary = _sub(_sub(shape, tag), "LinearRing")
-        _sub(boundary, "coordinates", _coordinates(plan.field.to_geodetic(np.asarray(ring.coords))))
+    parts = polygons_of(geometry)
+    parent = placemark if len(parts) == 1 else _sub(placemark, "MultiGeometry")
+    for polygon in parts:
+        shape = _sub(parent, "Polygon")
+        _sub(shape, "altitudeMode", "clampToGround")
+        for tag, ring in [
+            ("outerBoundaryIs", polygon.exterior),
+            *[("innerBoundaryIs", h) for h in polygon.interiors],
+        ]:
+            boundary = _sub(_sub(shape, tag), "LinearRing")
+            _sub(boundary, "coordinates", _coordinates(plan.field.to_geodetic(np.asarray(ring.coords))))
 
 
 def _line_placemark(
@@ -183,13 +200,12 @@ def plan_to_kml(plan: Plan) -> str:
     _style(document, "transit", "ff808080", 2)
     _style(document, "path", "ff000000", 1)
     _style(document, "nospray", "ff0000ff", 2, "400000ff")
-    for polygon in polygons_of(plan.field.polygon):
-        _polygon_placemark(document, plan, polygon, "field", "field")
+    _polygon_placemark(document, plan, plan.field.polygon, "field", "field")
     for k, zone in enumerate(plan.field.no_spray, start=1):
         _polygon_placemark(document, plan, zone, f"no-spray zone {k}", "nospray")
     eroded = erode(plan.field.polygon, plan.footprint)
-    for polygon in polygons_of(eroded):
-        _polygon_placemark(document, plan, polygon, "eroded field (safe for the vehicle)", "eroded")
+    if not eroded.is_empty:
+        _polygon_placemark(document, plan, eroded, "eroded field (safe for the vehicle)", "eroded")
     missions = plan.missions
     for number, mission in enumerate(missions, start=1):
         label = "" if len(missions) == 1 else f" (mission {number})"

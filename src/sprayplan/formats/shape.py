@@ -13,8 +13,9 @@ from ..geodesy import check_latlon
 
 @dataclass(frozen=True)
 class FieldShape:
-    """Outline in degrees: ``exterior`` ``(n, 2)``, ``holes`` (obstacles) and ``no_spray``
-    zones as ``(lat, lon)`` rows."""
+    """Outline in degrees: ``exterior`` ``(n, 2)``, ``holes`` (obstacles), ``no_spray``
+    zones and the outer rings of the field's further ``parts`` (a field in several pieces)
+    as ``(lat, lon)`` rows."""
 
     exterior: np.ndarray
     holes: tuple[np.ndarray, ...] = ()
@@ -22,6 +23,7 @@ class FieldShape:
     source: str = ""
     extras: dict = field(default_factory=dict)
     no_spray: tuple[np.ndarray, ...] = ()
+    parts: tuple[np.ndarray, ...] = ()
 
 
 def short(value: object, limit: int = 60) -> str:
@@ -56,7 +58,11 @@ def field_from_shape(shape: FieldShape, no_spray: tuple[np.ndarray, ...] = ()) -
     (errors name the source file)."""
     try:
         return Field.from_geodetic(
-            shape.exterior, name=shape.name, holes=shape.holes, no_spray=[*shape.no_spray, *no_spray]
+            shape.exterior,
+            name=shape.name,
+            holes=shape.holes,
+            no_spray=[*shape.no_spray, *no_spray],
+            parts=shape.parts,
         )
     except (FieldError, InputError) as exc:
         raise type(exc)(f"{shape.source}: {exc}") from None
