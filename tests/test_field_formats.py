@@ -83,6 +83,19 @@ def test_plan_inclusion_fence_is_the_field(tmp_path):
     assert field.polygon.area == pytest.approx(420, rel=1e-5)
 
 
+def test_plan_inclusion_fences_are_the_parts_of_one_field(tmp_path):
+    document = json.loads(
+        export(sprayplan.plan(court_field(), radius=2.0), tmp_path / "court.plan").read_text()
+    )
+    inclusion = next(p for p in document["geoFence"]["polygons"] if p["inclusion"])
+    beside = dict(inclusion, polygon=[[lat, lon + 5e-4] for lat, lon in inclusion["polygon"]])  # 52 m east
+    document["geoFence"]["polygons"].append(beside)
+    path = tmp_path / "two.plan"
+    path.write_text(json.dumps(document))
+    field = read_field(path)
+    assert [part.area for part in field.parts] == pytest.approx([420, 420], rel=1e-4)
+
+
 def test_plan_survey_polygon_when_there_is_no_fence(tmp_path):
     document = {
         "fileType": "Plan",

@@ -104,8 +104,8 @@ def _ring(points: object, source: str, what: str) -> np.ndarray:
 
 
 def read_field(path: Path) -> FieldShape:
-    """The field of a ``.plan``: its inclusion geofence polygon (exclusion polygons become
-    holes), else the polygon of its first survey item."""
+    """The field of a ``.plan``: its inclusion geofence polygons (several: a field in parts;
+    exclusion polygons become holes), else the polygon of its first survey item."""
     source = str(path)
     try:
         document = json.loads(Path(path).read_text(encoding="utf-8"))
@@ -119,12 +119,14 @@ def read_field(path: Path) -> FieldShape:
     polygons = [p for p in _member(fence, "polygons", list, source) if isinstance(p, dict)]
     inclusions = [p for p in polygons if p.get("inclusion") is True]
     if inclusions:
-        exterior = _ring(inclusions[0].get("polygon"), source, "inclusion fence polygon 0")
+        outers = [
+            _ring(p.get("polygon"), source, f"inclusion fence polygon {k}") for k, p in enumerate(inclusions)
+        ]
         holes = tuple(
             _ring(p.get("polygon"), source, f"exclusion fence polygon {k}")
             for k, p in enumerate(q for q in polygons if q.get("inclusion") is False)
         )
-        return FieldShape(exterior, holes, Path(path).stem, source)
+        return FieldShape(outers[0], holes, Path(path).stem, source, parts=tuple(outers[1:]))
     items = _member(_member(document, "mission", dict, source), "items", list, source)
     for k, item in enumerate(items):
         if isinstance(item, dict) and item.get("type") == "ComplexItem" and "polygon" in item:
