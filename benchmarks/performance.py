@@ -77,11 +77,6 @@ def timed_rounds(calls: list, repeats: list[int], rounds: int = ROUNDS) -> list[
     return [(statistics.median(found), min(found), max(found)) for found in medians]
 
 
-def timed(function, repeats: int, rounds: int = ROUNDS) -> tuple[float, float, float]:
-    """:func:`timed_rounds` of one call."""
-    return timed_rounds([function], [repeats], rounds)[0]
-
-
 def peak_kib(function) -> float:
     tracemalloc.start()
     function()

@@ -62,20 +62,22 @@ def stages(ring: np.ndarray) -> list[tuple[str, object]]:
     ]
 
 
+def answered_once(function):
+    """``function`` answering every call with its first call's result."""
+    results = []
+
+    def answer(*args):
+        if not results:
+            results.append(function(*args))
+        return results[0]
+
+    return answer
+
+
 def without_batch_and_bound(ring: np.ndarray):
     """The whole ``spray`` call with its two array-heavy stages answered from a first call's
     results (swapped into the planner's module for each call only)."""
-    first = {}
-
-    def batch(*args):
-        if "batch" not in first:
-            first["batch"] = timed_ring_routes(*args)
-        return first["batch"]
-
-    def bound(*args):
-        if "bound" not in first:
-            first["bound"] = ShortestFrontierRoute(*args)
-        return first["bound"]
+    batch, bound = answered_once(timed_ring_routes), answered_once(ShortestFrontierRoute)
 
     def call():
         spray_planner.timed_ring_routes, spray_planner.ShortestFrontierRoute = batch, bound

@@ -53,9 +53,7 @@ def edge_antipodes(ring: np.ndarray) -> np.ndarray:
     antipodes = j % n
     # a hair of rounding can pick the neighbour of the farthest vertex: settle on the farther
     # (the one before it first)
-    d = cyclic_next(ring) - ring
-    rel = ring[(antipodes + np.array([[-1], [0], [1]])) % n] - ring  # (3, n, 2)
-    before, at, after = (d[:, 0] * rel[..., 1] - d[:, 1] * rel[..., 0]) / np.hypot(d[:, 0], d[:, 1])
+    before, at, after = edge_heights_many(ring, np.arange(n), (antipodes + np.array([[-1], [0], [1]])) % n)
     margin = at * (1 + 1e-12) + 1e-12
     shift = np.where(before > margin, -1, np.where(after > margin, 1, 0))
     antipodes = (antipodes + shift) % n
@@ -63,12 +61,13 @@ def edge_antipodes(ring: np.ndarray) -> np.ndarray:
 
 
 def edge_heights_many(ring: np.ndarray, edges: np.ndarray, vertices: np.ndarray) -> np.ndarray:
-    """Distance (m) of vertex ``vertices[k]`` inside the supporting line of ``edges[k]``."""
+    """Distance (m) of vertex ``vertices[..., k]`` inside the supporting line of ``edges[k]``
+    (``vertices`` may stack several rows of vertices per edge)."""
     n = len(ring)
     a = ring[edges]
     d = ring[(edges + 1) % n] - a
     rel = ring[vertices] - a
-    return (d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]) / np.hypot(d[:, 0], d[:, 1])
+    return (d[:, 0] * rel[..., 1] - d[:, 1] * rel[..., 0]) / np.hypot(d[:, 0], d[:, 1])
 
 
 def edge_antipodes_brute_force(ring: np.ndarray) -> np.ndarray:

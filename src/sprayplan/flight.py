@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .polyline import cyclic_next, cyclic_previous, heading_changes, segment_lengths
+from .polyline import cyclic_next, cyclic_previous, heading_changes, segment_lengths, turns_between
 
 MOVING_M = 1e-9
 """Segments shorter than this (m) are no move: they neither take time nor turn the vehicle."""
@@ -174,13 +174,7 @@ def least_flight_time(
     if loop is None or len(loop) < 3:
         return bound
     edges = cyclic_next(loop) - loop
-    before = cyclic_previous(edges)
-    turn = np.abs(
-        np.arctan2(
-            before[:, 0] * edges[:, 1] - before[:, 1] * edges[:, 0],
-            before[:, 0] * edges[:, 0] + before[:, 1] * edges[:, 1],
-        )
-    )
+    turn = turns_between(cyclic_previous(edges), edges)
     stops = np.flatnonzero(turn > vehicle.turn_threshold + TURN_MARGIN)
     if len(stops) < 2:
         return bound

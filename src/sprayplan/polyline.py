@@ -80,6 +80,15 @@ def heading_changes(points: np.ndarray) -> np.ndarray:
     return np.abs(np.arctan2(cross, dot))
 
 
+def turns_between(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Heading change (rad, in [0, pi]) from direction ``u`` to ``w`` (rows ``(k, 2)``); 0
+    where either is a point, as a polyline's zero-length segments do not turn it."""
+    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    dot = u[:, 0] * w[:, 0] + u[:, 1] * w[:, 1]
+    moving = (np.hypot(u[:, 0], u[:, 1]) > _DUPLICATE_M) & (np.hypot(w[:, 0], w[:, 1]) > _DUPLICATE_M)
+    return np.where(moving, np.abs(np.arctan2(cross, dot)), 0.0)
+
+
 class PathBuilder:
     """Accumulates a polyline, the spray flag of every segment it adds and, optionally,
     each point's altitude (m; NaN stands for the plan's nominal altitude)."""

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..flight import turn_cost
-from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length
+from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length, turns_between
 from ..ring import Ring
 from ..sweep import FrontierSweeps, frontier_sweeps, sweep_body
 from .base import PlanRequest, Route, register
@@ -54,15 +54,6 @@ def tour_only(ring: Ring, start: np.ndarray) -> np.ndarray:
     return ring.nearest(start)[1].reshape(1, 2)
 
 
-def _turn(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Heading change (rad) from direction ``u`` to ``w`` (rows); 0 where either is a
-    point, as a polyline's zero-length segments do not turn it."""
-    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
-    dot = u[:, 0] * w[:, 0] + u[:, 1] * w[:, 1]
-    moving = (np.hypot(u[:, 0], u[:, 1]) > 1e-9) & (np.hypot(w[:, 0], w[:, 1]) > 1e-9)
-    return np.where(moving, np.abs(np.arctan2(cross, dot)), 0.0)
-
-
 @dataclass(frozen=True)
 class _Candidates:
     """The ``8 n`` candidate routes of the paper's planner, flattened: sweep row, reversed,
@@ -88,7 +79,7 @@ def _candidates(ring: Ring, sweeps) -> _Candidates:
     vertices = ring.vertices
     before = vertices - cyclic_previous(vertices)
     after = cyclic_next(vertices) - vertices
-    exterior = _turn(before, after)
+    exterior = turns_between(before, after)
     tol = 1e-9 * max(ring.perimeter, 1.0)
     place = np.arange(4 * len(sweeps.edge))
     row, reverse, ccw = place // 4, place % 4 >= 2, place % 2 == 0
@@ -188,14 +179,14 @@ def plan_paper(request: PlanRequest) -> Route:
         c = _candidates(ring, sweeps)
         total = (
             np.hypot(*(c.head - s).T) / speed
-            + _turn(c.head - s, c.second - c.head) / yaw_rate
+            + turns_between(c.head - s, c.second - c.head) / yaw_rate
             + c.length / speed
             + c.turning / yaw_rate
-            + _turn(c.foot - c.before_foot, c.tour_first - c.foot) / yaw_rate
+            + turns_between(c.foot - c.before_foot, c.tour_first - c.foot) / yaw_rate
             + ring.perimeter / speed
             + c.tour_turning / yaw_rate
             + np.hypot(*(c.foot - e).T) / speed
-            + _turn(c.foot - c.tour_last, e - c.foot) / yaw_rate
+            + turns_between(c.foot - c.tour_last, e - c.foot) / yaw_rate
         )
         inexact = ~sweeps.exact[c.row]
         for k in np.flatnonzero(inexact):  # a chord too short for the closed forms: build it

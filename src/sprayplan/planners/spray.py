@@ -361,7 +361,7 @@ def timed_ring_routes(
     )
     ones = np.ones_like(a)
     index = ranges(
-        np.column_stack([0 * ones, *part_start, ones]).ravel(),
+        np.column_stack([np.zeros_like(a), *part_start, ones]).ravel(),
         np.column_stack([ones, *part_size, ones]).ravel(),
     )
     points = apply_points(plane.from_plane, pool[index])
