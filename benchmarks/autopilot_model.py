@@ -15,9 +15,9 @@ import datetime
 import statistics
 
 import sprayplan
-from sprayplan.autopilot import AutopilotModel, corner_stops, flown_figures
 from sprayplan.evaluate import evaluate
 from sprayplan.experiments.random_polygons import paper_cases
+from sprayplan.vehicle.autopilot import AutopilotModel, corner_stops, flown_figures
 
 
 def main() -> None:

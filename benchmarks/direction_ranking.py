@@ -18,8 +18,8 @@ import numpy as np
 from shapely.geometry import MultiPoint
 
 import sprayplan
-from sprayplan.flight import Vehicle, flight_time
 from sprayplan.planners import spray
+from sprayplan.vehicle.flight import Vehicle, flight_time
 
 
 def random_fields(count: int, seed: int) -> list[tuple[object, float]]:

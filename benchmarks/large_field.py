@@ -26,9 +26,9 @@ from shapely import affinity
 from shapely.geometry import box
 import sprayplan
 from sprayplan.evaluate import evaluate
-from sprayplan.export import export
-from sprayplan.field import Field
-from sprayplan.geodesy import GeodeticPoint
+from sprayplan.io.export import export
+from sprayplan.core.field import Field
+from sprayplan.geometry.geodesy import GeodeticPoint
 
 method, radius, out, shape = sys.argv[1], float(sys.argv[2]), Path(sys.argv[3]), sys.argv[4]
 polygon = box(0, 0, 1000, 1000)

@@ -40,9 +40,9 @@ from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate, evaluate_path
-from sprayplan.plot import new_figure, save_figure
-from sprayplan.region import convex_ring, erode
-from sprayplan.sweep import frontier_sweeps
+from sprayplan.geometry.region import convex_ring, erode
+from sprayplan.geometry.sweep import frontier_sweeps
+from sprayplan.plots.plans import new_figure, save_figure
 
 PLANNERS = ("paper", "spray", "torres", "choset")
 TARGETS_MS = {10: 1.0, 1000: 50.0}  # issue 9: vertices -> median planning time, paper and spray
@@ -149,7 +149,7 @@ def sweep(kind: str, sizes: list[int], planners, repeats: int, rounds: int, peer
 
 def search_sweep(sizes: list[int], repeats: int, rounds: int) -> list[dict]:
     """The paper's direction search alone (every edge's rotating-calipers sweep of the eroded
-    field, costed in closed form by :func:`~sprayplan.sweep.frontier_sweeps`), per size."""
+    field, costed in closed form by :func:`~sprayplan.geometry.sweep.frontier_sweeps`), per size."""
     rings = [convex_ring(erode(Polygon(ngon(size, 50.0)), 5.0)) for size in sizes]
     calls = [lambda ring=ring: frontier_sweeps(ring, 5.0) for ring in rings]
     figures = timed_rounds(calls, [repeats] * len(sizes), rounds)

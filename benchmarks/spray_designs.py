@@ -29,8 +29,8 @@ from shapely.geometry import Polygon
 import sprayplan
 from sprayplan.evaluate import evaluate
 from sprayplan.experiments.random_polygons import paper_cases
-from sprayplan.plot import draw_plan, new_figure, save_figure
-from sprayplan.region import erode
+from sprayplan.geometry.region import erode
+from sprayplan.plots.plans import draw_plan, new_figure, save_figure
 
 
 def bound(ring, radius: float) -> float:

@@ -22,13 +22,13 @@ import numpy as np
 from performance import ngon, timed_rounds  # the same fields and timing as the table
 
 import sprayplan
-from sprayplan.field import Field
-from sprayplan.flight import Vehicle
-from sprayplan.footprint import GroundFootprint
+from sprayplan.core.field import Field
+from sprayplan.geometry.footprint import GroundFootprint
+from sprayplan.geometry.sweep import frontier_sweeps
 from sprayplan.planners import spray as spray_planner
 from sprayplan.planners.paper import ShortestFrontierRoute
 from sprayplan.planners.spray import timed_ring_routes
-from sprayplan.sweep import frontier_sweeps
+from sprayplan.vehicle.flight import Vehicle
 
 RADIUS_M = 5.0
 

@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import MultiPoint, Polygon
 
-import sprayplan.mavlink  # noqa: F401  (selects MAVLink 2 before any test imports pymavlink)
-from sprayplan.field import MIN_FIELD_AREA_M2
+import sprayplan.vehicle.mavlink  # noqa: F401  (selects MAVLink 2 before any test imports pymavlink)
+from sprayplan.core.field import MIN_FIELD_AREA_M2
 
 # "ci" runs in the test suite; "thorough" and "deep" (HYPOTHESIS_PROFILE=...) search longer
 for name, examples in (("ci", 40), ("thorough", 400), ("deep", 4000)):

@@ -13,7 +13,7 @@ import socket
 import threading
 import time
 
-from sprayplan.mavlink import mavlink, mavutil
+from sprayplan.vehicle.mavlink import mavlink, mavutil
 
 
 def free_udp_port() -> int:

@@ -3,8 +3,8 @@ import stat
 
 import pytest
 
-from sprayplan.atomic import atomic_path, write_text
 from sprayplan.errors import InputError
+from sprayplan.io.atomic import atomic_path, write_text
 
 
 def test_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path):

@@ -7,11 +7,18 @@ import pytest
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.autopilot import AutopilotModel, corner_stops, flown_figures, fly, recommend_spray_speed_min
-from sprayplan.evaluate import evaluate, excursion
-from sprayplan.field import Field
-from sprayplan.plan import Plan
-from sprayplan.region import erode
+from sprayplan.core.field import Field
+from sprayplan.core.plan import Plan
+from sprayplan.evaluate import evaluate
+from sprayplan.geometry.coverage import excursion
+from sprayplan.geometry.region import erode
+from sprayplan.vehicle.autopilot import (
+    AutopilotModel,
+    corner_stops,
+    flown_figures,
+    fly,
+    recommend_spray_speed_min,
+)
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
 

@@ -8,9 +8,9 @@ from hypothesis import given
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.calipers import min_width_edge
 from sprayplan.evaluate import evaluate
-from sprayplan.region import convex_ring
+from sprayplan.geometry.calipers import min_width_edge
+from sprayplan.geometry.region import convex_ring
 
 from .conftest import fields_and_radii
 

@@ -2,7 +2,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sprayplan.calipers import (
+from sprayplan.geometry.calipers import (
     edge_angles_unwrapped,
     edge_antipodes,
     edge_antipodes_brute_force,
@@ -10,8 +10,8 @@ from sprayplan.calipers import (
     extents,
     min_width_edge,
 )
-from sprayplan.polyline import cyclic_next
-from sprayplan.region import convex_ring
+from sprayplan.geometry.polyline import cyclic_next
+from sprayplan.geometry.region import convex_ring
 
 from .conftest import convex_polygons
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from sprayplan.cli import main
-from sprayplan.demo import court_latlon
-from sprayplan.formats.geojson import field_to_geojson
-from sprayplan.sprinkler import Paraboloid, synthetic_drops
+from sprayplan.core.sprinkler import Paraboloid, synthetic_drops
+from sprayplan.experiments.demo import court_latlon
+from sprayplan.io.geojson import field_to_geojson
 
 LATLON = court_latlon()
 
@@ -208,3 +208,28 @@ def test_demo_writes_every_mission_format(tmp_path, capsys):
         "summary.md",
     ):
         assert (tmp_path / "d" / name).stat().st_size > 100, name
+
+
+def test_spray_options_reach_the_planner(tmp_path, court, capsys):
+    """--completion and --corner-altitude change the plan the way the API's options do."""
+    import sprayplan
+    from sprayplan.io import read_field
+
+    field = read_field(court)
+    for flags, keywords in (
+        (["--completion", "dry-walk"], {"completion": "dry-walk"}),
+        (["--corner-altitude", "1"], {"corner_altitude": 1.0}),
+    ):
+        out = tmp_path / "plan.geojson"
+        code, _, err = run(capsys, "plan", court, "--radius", "2", *flags, "-o", out)
+        assert code == 0, err
+        path = next(f for f in json.loads(out.read_text())["features"] if f["properties"]["role"] == "path")
+        expected = sprayplan.plan(field, radius=2.0, **keywords)
+        latlon = field.to_geodetic(expected.waypoints)
+        assert np.allclose(np.asarray(path["geometry"]["coordinates"])[:, :2], latlon[:, ::-1], atol=1e-9)
+        assert len(expected.waypoints) != len(sprayplan.plan(field, radius=2.0).waypoints)
+
+
+def test_spray_options_are_refused_for_other_methods(court, capsys):
+    code, _, err = run(capsys, "plan", court, "--radius", "2", "--method", "paper", "--completion", "ring")
+    assert code == 2 and "belong to method 'spray'" in err

@@ -13,11 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
 
-from sprayplan.decompose import is_monotone, monotone_cells
 from sprayplan.experiments.fields import star_with_holes
-from sprayplan.paths import ShortestPaths
-from sprayplan.sweep import SweepFrame
-from sprayplan.tour import EXACT_TASKS, Variant, _Costs, _greedy, order_tasks
+from sprayplan.geometry.decompose import is_monotone, monotone_cells
+from sprayplan.geometry.paths import ShortestPaths
+from sprayplan.geometry.sweep import SweepFrame
+from sprayplan.geometry.tour import EXACT_TASKS, Variant, _Costs, _greedy, order_tasks
 
 COMB = Polygon(
     [(0, 0), (50, 0), (50, 30), (45, 30), (45, 10), (35, 10), (35, 30), (25, 30), (25, 10)]

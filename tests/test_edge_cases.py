@@ -12,13 +12,13 @@ from pymavlink import mavwp
 from shapely.geometry import box
 
 import sprayplan
+from sprayplan.core.field import Field
 from sprayplan.errors import FieldError, FootprintTooLargeError, InputError
 from sprayplan.evaluate import evaluate
-from sprayplan.export import export
-from sprayplan.field import Field
-from sprayplan.formats import read_field
-from sprayplan.formats.geojson import field_to_geojson
-from sprayplan.geodesy import GeodeticPoint
+from sprayplan.geometry.geodesy import GeodeticPoint
+from sprayplan.io import read_field
+from sprayplan.io.export import export
+from sprayplan.io.geojson import field_to_geojson
 
 SQUARE = [(0.0, 0.0), (30.0, 0.0), (30.0, 20.0), (0.0, 20.0)]
 

@@ -10,8 +10,12 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.evaluate import _straightened, evaluate, evaluate_path, excursion, robust, sprayed_region
-from sprayplan.flight import (
+from sprayplan.evaluate import evaluate, evaluate_path
+from sprayplan.geometry.coverage import _straightened, excursion, robust, sprayed_region
+from sprayplan.geometry.polyline import path_length
+from sprayplan.geometry.region import QUAD_SEGS, convex_ring
+from sprayplan.geometry.ring import Ring
+from sprayplan.vehicle.flight import (
     Vehicle,
     flight_time,
     flight_times,
@@ -20,9 +24,6 @@ from sprayplan.flight import (
     segment_times,
     trapezoid_time,
 )
-from sprayplan.polyline import path_length
-from sprayplan.region import QUAD_SEGS, convex_ring
-from sprayplan.ring import Ring
 
 from .conftest import convex_polygons
 

@@ -3,9 +3,9 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 
+from sprayplan.core.field import Field, clean_ring
 from sprayplan.errors import FieldError
-from sprayplan.field import Field, clean_ring
-from sprayplan.geodesy import GeodeticPoint
+from sprayplan.geometry.geodesy import GeodeticPoint
 
 
 def test_clean_ring_keeps_orientation_and_drops_repeats_closing_and_collinear():

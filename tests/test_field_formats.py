@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import sprayplan
-from sprayplan.demo import court_field, court_latlon
 from sprayplan.errors import InputError
-from sprayplan.export import export
-from sprayplan.formats import read_field, read_field_shape
+from sprayplan.experiments.demo import court_field, court_latlon
+from sprayplan.io import read_field, read_field_shape
+from sprayplan.io.export import export
 
 LATLON = court_latlon()
 

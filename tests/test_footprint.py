@@ -5,7 +5,7 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from sprayplan.footprint import GroundFootprint, apply_points, erode, reachable, sweep
+from sprayplan.geometry.footprint import GroundFootprint, apply_points, erode, reachable, sweep
 
 
 def test_circle_matrix_is_identity():

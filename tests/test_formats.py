@@ -5,12 +5,12 @@ import pytest
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.demo import court_latlon
 from sprayplan.errors import InputError
 from sprayplan.evaluate import evaluate
-from sprayplan.formats import read_field, read_field_shape
-from sprayplan.formats.drops import read_drops
-from sprayplan.formats.geojson import field_to_geojson, plan_to_geojson, write_plan
+from sprayplan.experiments.demo import court_latlon
+from sprayplan.io import read_field, read_field_shape
+from sprayplan.io.drops import read_drops
+from sprayplan.io.geojson import field_to_geojson, plan_to_geojson, write_plan
 
 LATLON = court_latlon()
 

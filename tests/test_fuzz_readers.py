@@ -17,15 +17,15 @@ from hypothesis import strategies as st
 
 import sprayplan
 from sprayplan.cli import main
-from sprayplan.demo import court_field, court_latlon
+from sprayplan.core.sprinkler import Paraboloid, synthetic_drops
 from sprayplan.errors import SprayplanError
-from sprayplan.export import export
-from sprayplan.formats import read_field
-from sprayplan.formats.drops import read_drops
-from sprayplan.formats.geojson import field_to_geojson
-from sprayplan.formats.qgcplan import read_missions
-from sprayplan.formats.waypoints import read_items
-from sprayplan.sprinkler import Paraboloid, synthetic_drops
+from sprayplan.experiments.demo import court_field, court_latlon
+from sprayplan.io import read_field
+from sprayplan.io.drops import read_drops
+from sprayplan.io.export import export
+from sprayplan.io.geojson import field_to_geojson
+from sprayplan.io.qgcplan import read_missions
+from sprayplan.io.waypoints import read_items
 
 LATLON = court_latlon()
 FUZZ = settings(

@@ -4,7 +4,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sprayplan.errors import InputError
-from sprayplan.geodesy import (
+from sprayplan.geometry.geodesy import (
     GeodeticPoint,
     check_latlon,
     enu_to_geodetic,

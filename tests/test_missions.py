@@ -9,10 +9,10 @@ import pytest
 from pymavlink import mavwp
 
 import sprayplan
-from sprayplan.demo import SPRINKLER, court_field
-from sprayplan.export import export
-from sprayplan.mavlink import mavlink
-from sprayplan.mission import MissionOptions, build_mission, compass_heading
+from sprayplan.experiments.demo import SPRINKLER, court_field
+from sprayplan.io.export import export
+from sprayplan.vehicle.mavlink import mavlink
+from sprayplan.vehicle.mission import MissionOptions, build_mission, compass_heading
 
 NAV = mavlink.MAV_CMD_NAV_WAYPOINT
 SPRAYER = mavlink.MAV_CMD_DO_SPRAYER

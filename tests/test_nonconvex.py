@@ -14,11 +14,12 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
 import sprayplan
+from sprayplan.core.field import Field
 from sprayplan.errors import FieldError, FootprintTooLargeError
-from sprayplan.evaluate import evaluate, sprayed_region
+from sprayplan.evaluate import evaluate
 from sprayplan.experiments.fields import catalogue, star_with_holes
-from sprayplan.field import Field
-from sprayplan.region import erode
+from sprayplan.geometry.coverage import sprayed_region
+from sprayplan.geometry.region import erode
 
 EXCURSION_LIMIT_M = 1e-3
 

@@ -13,13 +13,13 @@ from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.cli import main
+from sprayplan.core.field import Field
 from sprayplan.errors import FieldError, InputError
-from sprayplan.export import export
-from sprayplan.field import Field
-from sprayplan.formats import read_field, read_zones
-from sprayplan.formats.geojson import field_to_geojson, plan_to_geojson
-from sprayplan.geodesy import GeodeticPoint, enu_to_geodetic
-from sprayplan.mavlink import mavlink
+from sprayplan.geometry.geodesy import GeodeticPoint, enu_to_geodetic
+from sprayplan.io import read_field, read_zones
+from sprayplan.io.export import export
+from sprayplan.io.geojson import field_to_geojson, plan_to_geojson
+from sprayplan.vehicle.mavlink import mavlink
 
 ORIGIN = GeodeticPoint(19.467468, -99.193345)
 
@@ -226,7 +226,7 @@ def test_cli_bad_no_spray_file_is_a_clean_error(tmp_path, capsys):
 
 
 def test_a_mission_crossing_an_obstacle_is_never_written(tmp_path):
-    from sprayplan.plan import Plan
+    from sprayplan.core.plan import Plan
 
     field = Field.from_geodetic(FIELD, ORIGIN, holes=[OBSTACLE])
     straight = Plan(np.array([(-15.0, 0.0), (15.0, 0.0)]), np.array([True]), field, 1.5, 5.0, 2.0, "hand")
@@ -237,14 +237,14 @@ def test_a_mission_crossing_an_obstacle_is_never_written(tmp_path):
 
 
 def test_an_interrupted_run_leaves_no_mission_file(tmp_path, capsys, monkeypatch):
-    import sprayplan.formats.waypoints as waypoints
+    import sprayplan.io.waypoints as waypoints
 
     site = tmp_path / "site.geojson"
     site.write_text(json.dumps(field_to_geojson(FIELD)))
     real = waypoints.write_items
 
     def interrupted(items, path):
-        from sprayplan.atomic import atomic_path
+        from sprayplan.io.atomic import atomic_path
 
         with atomic_path(path) as tmp:
             tmp.write_text("QGC WPL 110\n0\t1\t0\t16")  # half a mission, then Ctrl-C

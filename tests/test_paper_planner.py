@@ -10,11 +10,12 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 import sprayplan
-from sprayplan.evaluate import evaluate, excursion
-from sprayplan.flight import turn_cost
-from sprayplan.polyline import dedupe, path_length
-from sprayplan.region import convex_ring, erode
-from sprayplan.sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets, sweep_body
+from sprayplan.evaluate import evaluate
+from sprayplan.geometry.coverage import excursion
+from sprayplan.geometry.polyline import dedupe, path_length
+from sprayplan.geometry.region import convex_ring, erode
+from sprayplan.geometry.sweep import edge_frame, frontier_body, frontier_sweeps, spaced_offsets, sweep_body
+from sprayplan.vehicle.flight import turn_cost
 
 from .conftest import fields_and_radii, inradius
 
@@ -139,11 +140,11 @@ def test_r_just_below_inradius_is_planned_and_covered():
 def _every_candidate(vertices, radius, s, e, speed, yaw_rate, cost=None):
     """The paper's planner the slow way: build every candidate route and cost it (by the
     paper's cost, or by ``cost(points)``)."""
-    from sprayplan.calipers import edge_antipodes, edge_heights
+    from sprayplan.geometry.calipers import edge_antipodes, edge_heights
+    from sprayplan.geometry.polyline import dedupe
+    from sprayplan.geometry.ring import Ring
+    from sprayplan.geometry.sweep import edge_frame, frontier_body, spaced_offsets
     from sprayplan.planners.paper import closed_tour
-    from sprayplan.polyline import dedupe
-    from sprayplan.ring import Ring
-    from sprayplan.sweep import edge_frame, frontier_body, spaced_offsets
 
     ring = Ring(vertices)
     best = math.inf
@@ -222,8 +223,8 @@ def test_frontier_body_flies_its_lines_in_order_joined_along_the_frontier(case, 
 
 @given(fields_and_radii(max_lines=20), st.floats(0, 1), st.floats(0, 1))
 def test_shortest_frontier_route_is_the_shortest_candidate_and_its_length_is_exact(case, a, b):
+    from sprayplan.geometry.polyline import path_length
     from sprayplan.planners.paper import ShortestFrontierRoute
-    from sprayplan.polyline import path_length
 
     polygon, radius = case
     vertices = convex_ring(erode(polygon, radius))

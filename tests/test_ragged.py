@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sprayplan.ragged import owners_and_places, ranges
+from sprayplan.geometry.ragged import owners_and_places, ranges
 
 sizes = st.lists(st.integers(0, 6), max_size=12)
 

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
-from sprayplan.region import convex_offset, convex_ring, erode, reachable
+from sprayplan.geometry.region import convex_offset, convex_ring, erode, reachable
 
 from .conftest import convex_polygons, inradius
 

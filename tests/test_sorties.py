@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, MultiLineString, Polygon
 
 import sprayplan
-from sprayplan.evaluate import spray_runs
-from sprayplan.sorties import Resources, transit_excursion
+from sprayplan.geometry.coverage import spray_runs
+from sprayplan.vehicle.sorties import Resources, transit_excursion
 
 HECTARE = Polygon([(0, 0), (100, 0), (100, 100), (0, 100)])
 
@@ -127,8 +127,8 @@ def test_cli_writes_one_mission_per_sortie(tmp_path, capsys):
     import json
 
     from sprayplan.cli import main
-    from sprayplan.demo import hectare_latlon
-    from sprayplan.formats.geojson import field_to_geojson
+    from sprayplan.experiments.demo import hectare_latlon
+    from sprayplan.io.geojson import field_to_geojson
 
     field = tmp_path / "hectare.geojson"
     field.write_text(json.dumps(field_to_geojson(hectare_latlon())))

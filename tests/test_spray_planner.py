@@ -10,16 +10,17 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
 
 import sprayplan
-from sprayplan import sweep
-from sprayplan.evaluate import evaluate, excursion
-from sprayplan.field import Field
-from sprayplan.flight import Vehicle, flight_time
-from sprayplan.footprint import GroundFootprint
-from sprayplan.footprint import erode as erode_by
+from sprayplan.core.field import Field
+from sprayplan.core.sprinkler import Paraboloid
+from sprayplan.evaluate import evaluate
+from sprayplan.geometry import sweep
+from sprayplan.geometry.coverage import excursion
+from sprayplan.geometry.footprint import GroundFootprint
+from sprayplan.geometry.footprint import erode as erode_by
+from sprayplan.geometry.polyline import path_length
+from sprayplan.geometry.region import convex_ring, erode
 from sprayplan.planners import spray
-from sprayplan.polyline import path_length
-from sprayplan.region import convex_ring, erode
-from sprayplan.sprinkler import Paraboloid
+from sprayplan.vehicle.flight import Vehicle, flight_time
 
 from .conftest import convex_polygons, fields_and_radii
 

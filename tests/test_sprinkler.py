@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
+from sprayplan.core.sprinkler import Paraboloid, fit_paraboloid, synthetic_drops
 from sprayplan.errors import FitError, InputError
-from sprayplan.sprinkler import Paraboloid, fit_paraboloid, synthetic_drops
 
 
 def test_footprint_semi_axes_and_inscribed_circle():

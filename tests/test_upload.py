@@ -5,11 +5,11 @@ import time
 import pytest
 
 import sprayplan
-from sprayplan.demo import SPRINKLER, court_field
 from sprayplan.errors import SprayplanError
-from sprayplan.mavlink import mavlink
-from sprayplan.mission import build_mission, fence_items, rally_items
-from sprayplan.upload import Link, UploadError, upload
+from sprayplan.experiments.demo import SPRINKLER, court_field
+from sprayplan.vehicle.mavlink import mavlink
+from sprayplan.vehicle.mission import build_mission, fence_items, rally_items
+from sprayplan.vehicle.upload import Link, UploadError, upload
 
 from .mavpeer import FakeVehicle, free_udp_port
 
@@ -93,7 +93,7 @@ def test_no_vehicle_is_a_clear_error(demo_plan):
 
 def test_cli_upload_of_a_plan_file(tmp_path, demo_plan, capsys):
     from sprayplan.cli import main
-    from sprayplan.export import export
+    from sprayplan.io.export import export
 
     path = export(demo_plan, tmp_path / "demo.plan")
     port = free_udp_port()
@@ -110,7 +110,7 @@ def test_cli_upload_of_a_plan_file(tmp_path, demo_plan, capsys):
 
 def test_cli_upload_without_vehicle_exits_2(tmp_path, demo_plan, capsys):
     from sprayplan.cli import main
-    from sprayplan.export import export
+    from sprayplan.io.export import export
 
     path = export(demo_plan, tmp_path / "demo.waypoints")
     code = main(["upload", str(path), "--connect", f"udpout:127.0.0.1:{free_udp_port()}", "--wait", "0.5"])

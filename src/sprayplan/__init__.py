@@ -7,13 +7,13 @@
 """
 
 from .api import plan
+from .core.field import Field
+from .core.plan import Plan
+from .core.sprinkler import Footprint, Paraboloid, fit_paraboloid, synthetic_drops
 from .errors import FieldError, FitError, FootprintTooLargeError, InputError, SprayplanError
-from .field import Field
-from .flight import Vehicle
-from .geodesy import GeodeticPoint
-from .plan import Plan
+from .geometry.geodesy import GeodeticPoint
 from .planners import available as available_methods
-from .sprinkler import Footprint, Paraboloid, fit_paraboloid, synthetic_drops
+from .vehicle.flight import Vehicle
 
 __all__ = [
     "Field",

@@ -12,15 +12,15 @@ from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
+from .core.field import Field
+from .core.plan import Plan
+from .core.sprinkler import Paraboloid
 from .errors import FieldError, FootprintTooLargeError, InputError
-from .field import Field, polygons_of
-from .flight import Vehicle
-from .footprint import GroundFootprint
-from .plan import Plan
+from .geometry.footprint import GroundFootprint
+from .geometry.region import QUAD_SEGS, erode, polygons_of
 from .planners import PlanRequest, get_planner, needs_convex
-from .region import QUAD_SEGS, erode
-from .sorties import Resources
-from .sprinkler import Paraboloid
+from .vehicle.flight import Vehicle
+from .vehicle.sorties import Resources
 
 DEFAULT_METHOD = "spray"
 DEFAULT_ALTITUDE_M = 5.0
@@ -81,7 +81,7 @@ def plan(
 ) -> Plan:
     """Plan coverage of a field by a footprint of ``radius`` metres.
 
-    ``polygon`` is a :class:`~sprayplan.field.Field`, a shapely Polygon (its interiors are
+    ``polygon`` is a :class:`~sprayplan.core.field.Field`, a shapely Polygon (its interiors are
     obstacles, neither flown over nor sprayed) or MultiPolygon, or a sequence of ``(x, y)``
     metres (local ENU); ``no_spray`` polygons may be flown over but not sprayed. The
     footprint is a disc of ``radius`` metres (default 5 m), or, with ``sprinkler``, the
@@ -197,7 +197,7 @@ def plan(
         ),
     )
     if resources is not None:
-        from .sorties import split
+        from .vehicle.sorties import split
 
         refill_xy = _point(refill, "refill")
         result = replace(

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import Polygon
 
-from ..field import Field
-from ..footprint import GroundFootprint
-from ..plan import Plan
-from ..plot import draw_plan, new_figure, save_figure
+from ..core.field import Field
+from ..core.plan import Plan
+from ..geometry.footprint import GroundFootprint
+from ..plots.plans import draw_plan, new_figure, save_figure
 
 
 def record_plan(record: dict) -> Plan:

@@ -16,9 +16,9 @@ import numpy as np
 from tqdm import tqdm
 
 from ..api import plan
-from ..atomic import write_text
-from ..plot import new_figure, save_figure
-from ..polyline import path_length
+from ..geometry.polyline import path_length
+from ..io.atomic import write_text
+from ..plots.plans import new_figure, save_figure
 from .random_polygons import PAPER_TABLE_3, paper_cases
 from .tables import to_csv
 

@@ -13,10 +13,10 @@ import numpy as np
 from tqdm import tqdm
 
 from ..api import plan
-from ..atomic import write_text
 from ..evaluate import evaluate
-from ..flight import Vehicle
+from ..io.atomic import write_text
 from ..planners import get_planner
+from ..vehicle.flight import Vehicle
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..atomic import write_text
+from ..io.atomic import write_text
 
 
 @dataclass(frozen=True)

@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.field import Field
 from ..errors import InputError
-from ..field import Field
-from ..flight import Vehicle
-from ..footprint import GroundFootprint
+from ..geometry.footprint import GroundFootprint
+from ..vehicle.flight import Vehicle
 
 
 @dataclass(frozen=True, eq=False)

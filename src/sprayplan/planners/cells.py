@@ -11,16 +11,16 @@ circle, as in :mod:`.spray`):
 The design is the convex spray planner's, generalised. Every ring of ``∂S`` (outer
 boundary and the boundary round every grown obstacle or zone) is flown once, sprayer on:
 that wets everything within ``r`` of it, which is all of ``open(target, r)`` outside
-``I``. ``I`` is split into monotone cells (:func:`~sprayplan.decompose.monotone_cells`),
+``I``. ``I`` is split into monotone cells (:func:`~sprayplan.geometry.decompose.monotone_cells`),
 adjacent cells merged where one line direction still crosses their union once, and each
 cell is swept by the fewest evenly spaced lines in its own best direction, each line only
 as long as its strip needs. A line's segment in a monotone cell lies within ``r`` of the
 cell, so inside ``S``; consecutive lines are joined by the shortest path inside ``S``.
 
 Rings and cells are tasks; each can be flown several ways (a cell from any of its four
-corners, a ring entered at any point). :func:`~sprayplan.tour.order_tasks` picks the order
+corners, a ring entered at any point). :func:`~sprayplan.geometry.tour.order_tasks` picks the order
 and the ways (exactly for up to six tasks), with transits as shortest paths inside ``F``
-(:class:`~sprayplan.paths.ShortestPaths`), sprayer off. The decomposition is tried for the
+(:class:`~sprayplan.geometry.paths.ShortestPaths`), sprayer off. The decomposition is tried for the
 region's dominant edge directions and the fastest plan by the flight-time model is kept.
 
 Pieces of ``F`` that the start's piece cannot reach are planned the same way, each as a
@@ -42,17 +42,16 @@ from shapely.geometry import LinearRing, LineString, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
-from ..decompose import is_monotone, monotone_cells
 from ..errors import FootprintTooLargeError, InputError
-from ..field import polygons_of
-from ..flight import Vehicle, flight_time
-from ..footprint import GroundFootprint, apply, apply_points
-from ..paths import ShortestPaths
-from ..polyline import PathBuilder, path_length
-from ..region import OVERLAY_GRID_M, erode
-from ..ring import Ring
-from ..sweep import SweepFrame, even_offsets
-from ..tour import Variant, order_tasks
+from ..geometry.decompose import is_monotone, monotone_cells
+from ..geometry.footprint import GroundFootprint, apply, apply_points
+from ..geometry.paths import ShortestPaths
+from ..geometry.polyline import PathBuilder, path_length
+from ..geometry.region import OVERLAY_GRID_M, erode, polygons_of
+from ..geometry.ring import Ring
+from ..geometry.sweep import SweepFrame, even_offsets
+from ..geometry.tour import Variant, order_tasks
+from ..vehicle.flight import Vehicle, flight_time
 from .base import PlanRequest, Route
 from .common import pick_route
 

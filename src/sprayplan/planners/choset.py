@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from ..polyline import PathBuilder
-from ..sweep import SweepFrame, chords
+from ..geometry.polyline import PathBuilder
+from ..geometry.sweep import SweepFrame, chords
 from .base import PlanRequest, Route, register
 from .common import by_length, cheapest, passes, sweep_variants
 

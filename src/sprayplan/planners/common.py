@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..flight import turn_cost
-from ..polyline import path_length
+from ..geometry.polyline import path_length
+from ..vehicle.flight import turn_cost
 
 
 @dataclass(frozen=True)

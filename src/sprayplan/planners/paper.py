@@ -20,10 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..flight import turn_cost
-from ..polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length, turns_between
-from ..ring import Ring
-from ..sweep import FrontierSweeps, frontier_sweeps, sweep_body
+from ..geometry.polyline import PathBuilder, cyclic_next, cyclic_previous, dedupe, path_length, turns_between
+from ..geometry.ring import Ring
+from ..geometry.sweep import FrontierSweeps, frontier_sweeps, sweep_body
+from ..vehicle.flight import turn_cost
 from .base import PlanRequest, Route, register
 
 
@@ -157,7 +157,7 @@ class ShortestFrontierRoute:
 def plan_paper(request: PlanRequest) -> Route:
     """Algorithm 1 of the seed paper over the convex field of ``request``: every candidate
     costed by the paper's cost (distance / speed + heading change / yaw rate), in closed
-    form from :func:`~sprayplan.sweep.frontier_sweeps`; only the cheapest is built."""
+    form from :func:`~sprayplan.geometry.sweep.frontier_sweeps`; only the cheapest is built."""
     radius = request.radius
     speed, yaw_rate = request.vehicle.speed, request.vehicle.yaw_rate
     vertices = request.field.eroded_ring(radius)

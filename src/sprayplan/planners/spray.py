@@ -10,7 +10,7 @@ within ``r`` of the frontier: the band outside ``M'`` and a strip ``r`` deep ins
 
 What the ring leaves dry is ``M'' = erode(M, 2 r)``. It is swept by the fewest lines at a
 spacing of at most ``2 r``, spread evenly over its width, each line only as long as its strip
-of ``M''`` needs (:func:`~sprayplan.sweep.even_covering_lines`), so line ends stop short of the
+of ``M''`` needs (:func:`~sprayplan.geometry.sweep.even_covering_lines`), so line ends stop short of the
 ring instead of re-flying it; consecutive lines are joined by straight legs, which stay
 inside ``M'`` because it is convex. Every point of ``open(M, r)`` is either within ``r`` of
 ``M'``'s frontier or in ``M''``, so coverage is complete up to floating point.
@@ -45,16 +45,16 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from ..calipers import extents
+from ..core.field import Field
 from ..errors import FootprintTooLargeError, InputError
-from ..field import Field
-from ..flight import Vehicle, flight_time, flight_times, least_flight_time
-from ..footprint import GroundFootprint, apply, apply_points
-from ..polyline import PathBuilder, cyclic_next, drop_zero_segments, path_length, signed_area
-from ..ragged import owners_and_places, ranges
-from ..region import convex_ring, erode
-from ..ring import Ring
-from ..sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
+from ..geometry.calipers import extents
+from ..geometry.footprint import GroundFootprint, apply, apply_points
+from ..geometry.polyline import PathBuilder, cyclic_next, drop_zero_segments, path_length, signed_area
+from ..geometry.ragged import owners_and_places, ranges
+from ..geometry.region import convex_ring, erode
+from ..geometry.ring import Ring
+from ..geometry.sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
+from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_time
 from .base import PlanRequest, Route, register
 from .cells import plan_general
 from .common import TIME_TOLERANCE, Pass, passes, pick_route, sweep_variants

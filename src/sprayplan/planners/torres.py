@@ -18,10 +18,10 @@ import math
 
 import numpy as np
 
-from ..calipers import min_width_edge
 from ..errors import InputError
-from ..polyline import PathBuilder
-from ..sweep import chords, edge_frame
+from ..geometry.calipers import min_width_edge
+from ..geometry.polyline import PathBuilder
+from ..geometry.sweep import chords, edge_frame
 from .base import PlanRequest, Route, register
 from .common import by_length, cheapest, passes, sweep_variants
 

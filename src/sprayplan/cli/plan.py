@@ -1,0 +1,198 @@
+"""``sprayplan plan FIELD ...``: plan a field, print the judge's figures, write the files."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..api import DEFAULT_METHOD, plan
+from ..errors import InputError
+from ..evaluate import evaluate
+from ..planners import available
+from ..vehicle.flight import Vehicle
+from .common import (
+    add_footprint_options,
+    add_mission_options,
+    autopilot_report,
+    describe_footprint,
+    footprint_keywords,
+    format_figures,
+    latlon,
+    local,
+    mission_options,
+)
+
+
+def add_parser(commands) -> None:
+    p = commands.add_parser("plan", help="plan a field and write the path as GeoJSON")
+    p.add_argument("field", help="field file: .geojson/.json (lon,lat) or .csv (lat,lon)")
+    add_footprint_options(p)
+    p.add_argument("--method", default=DEFAULT_METHOD, choices=available())
+    p.add_argument(
+        "--no-spray",
+        metavar="FILE",
+        help="polygons not to spray (flown over with the sprayer off), in any field format",
+    )
+    p.add_argument("--start", type=latlon, metavar="LAT,LON", help="take-off point")
+    p.add_argument("--end", type=latlon, metavar="LAT,LON", help="landing point")
+    p.add_argument("--speed", type=float, default=2.0, help="cruise speed in m/s (default 2)")
+    p.add_argument(
+        "--allow-hover",
+        action="store_true",
+        help="accept a single hover point when no footprint fits in the field",
+    )
+    p.add_argument("-o", "--output", help="GeoJSON of the path, spray flags and figures")
+    p.add_argument(
+        "--mission",
+        action="append",
+        default=[],
+        metavar="OUT",
+        help="write a file, format by suffix: .waypoints .plan .fence .fen .kml .geojson "
+        "(repeat for several)",
+    )
+    add_mission_options(p)
+    p.add_argument(
+        "--margin",
+        type=float,
+        default=0.0,
+        metavar="M",
+        help="metres added to the erosion for tracking and GPS error (default 0)",
+    )
+    p.add_argument("--tank", type=float, metavar="LITRES", help="tank volume: cut the plan into sorties")
+    p.add_argument("--battery", type=float, metavar="MINUTES", help="usable flight time per battery")
+    p.add_argument(
+        "--reserve",
+        type=float,
+        default=2.0,
+        metavar="MINUTES",
+        help="battery minutes kept in reserve (default 2)",
+    )
+    p.add_argument("--rate", type=float, metavar="L_PER_HA", help="application rate, litres per hectare")
+    p.add_argument("--flow", type=float, metavar="L_PER_MIN", help="fixed pump flow instead of a rate")
+    p.add_argument(
+        "--refill",
+        type=latlon,
+        metavar="LAT,LON",
+        help="where to refill and swap batteries (default: take-off)",
+    )
+    p.add_argument(
+        "--spray-speed-min",
+        type=float,
+        default=1.0,
+        metavar="M_PER_S",
+        help="the autopilot's SPRAY_SPEED_MIN for the flight model (default 1 m/s)",
+    )
+    p.add_argument(
+        "--corner-altitude", type=float, metavar="H_MIN", help="spray: drop to H_MIN at sharp corners"
+    )
+    p.add_argument("--completion", choices=["ring", "dry-walk"], help="spray: how the frontier is covered")
+    p.add_argument("--png", help="also draw the plan to this PNG")
+    p.set_defaults(run=run)
+
+
+def planner_options(args: argparse.Namespace) -> dict:
+    options = {}
+    if getattr(args, "corner_altitude", None) is not None:
+        options["corner_altitude"] = args.corner_altitude
+    if getattr(args, "completion", None) is not None:
+        options["completion"] = args.completion
+    if options and args.method != "spray":
+        raise InputError(f"--corner-altitude and --completion belong to method 'spray', not {args.method!r}")
+    return options
+
+
+def resources(args: argparse.Namespace):
+    from ..vehicle.sorties import Resources
+
+    if args.tank is None and args.battery is None:
+        if args.rate is not None or args.flow is not None:
+            raise InputError("--rate and --flow need --tank (and/or --battery) to cut the plan into sorties")
+        return None
+    return Resources(
+        tank=args.tank, battery=args.battery, reserve=args.reserve, rate=args.rate, flow=args.flow
+    )
+
+
+def format_sorties(result) -> str:
+    rows = [("sortie", "liquid (L)", "time", "distance (m)", "sprayed (m^2)")]
+    for k, s in enumerate(result.sorties, start=1):
+        minutes, seconds = divmod(round(s.time), 60)
+        rows.append(
+            (
+                str(k),
+                f"{s.liquid:.2f}",
+                f"{minutes}:{seconds:02d}",
+                f"{s.distance:.0f}",
+                f"{s.sprayed_area:.0f}",
+            )
+        )
+    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows)
+
+
+def _numbered(path: Path, k: int) -> Path:
+    return path.with_name(f"{path.stem}-{k}{path.suffix}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..io import read_field
+    from ..io.export import MISSION_SUFFIXES, check_flyable, check_outputs, export, flights
+
+    outputs = check_outputs(([args.output] if args.output else []) + list(args.mission))
+    options = mission_options(args)
+    field = read_field(args.field, args.no_spray)
+    result = plan(
+        field,
+        start=local(field, args.start),
+        end=local(field, args.end),
+        method=args.method,
+        vehicle=Vehicle(speed=args.speed),
+        allow_hover=args.allow_hover,
+        margin=args.margin,
+        resources=resources(args),
+        refill=local(field, args.refill),
+        **footprint_keywords(args),
+        **planner_options(args),
+    )
+    figures = evaluate(result)
+    missions = flights(result)
+    if any(p.suffix.lower() in MISSION_SUFFIXES for p in outputs):
+        for mission in missions:
+            check_flyable(mission)  # before writing anything
+    cut = any(len(m.sorties) > 1 for m in result.missions)
+    written = []
+    for path in outputs:
+        if len(missions) > 1 and (cut or path.suffix.lower() in MISSION_SUFFIXES):
+            for k, mission in enumerate(missions, start=1):
+                written.append(export(mission, _numbered(path, k), options, evaluate(mission)))
+        else:
+            written.append(export(result, path, options, figures))  # every piece in one file
+    if args.png:
+        from ..plots.plans import save_plan_png, save_sorties_png
+
+        title = f"{field.name}: {result.method}, r = {result.radius:.2f} m"
+        if len(result.sorties) > 1:
+            save_sorties_png(result, args.png, title=f"{title}, {len(result.sorties)} sorties")
+        else:
+            save_plan_png(result, args.png, title=title)
+        written.append(Path(args.png))
+    print(
+        f"{field.name}: method {result.method}, footprint radius {result.radius:.3f} m, "
+        f"altitude {result.altitude:g} m, {len(result.waypoints)} waypoints"
+        + (f", margin {args.margin:g} m" if args.margin else "")
+    )
+    if not result.footprint.is_circle:
+        print(describe_footprint(result))
+    for note in result.notes:
+        print(f"note: {note}")
+    print(format_figures(figures))
+    if result.sorties:
+        print(format_sorties(result))
+    if not result.hover:
+        print(autopilot_report(result, options, args.spray_speed_min))
+    print(
+        "wrote " + ", ".join(map(str, written))
+        if written
+        else "no output file requested (-o, --mission, --png)"
+    )
+    return 0

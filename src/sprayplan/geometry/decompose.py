@@ -1,0 +1,168 @@
+"""Boustrophedon decomposition: a region (polygon with holes, ENU metres) split into cells
+that every line of one direction crosses in a single interval (monotone cells), so that
+back-and-forth lines cover each cell without leaving it.
+
+The region is cut into slabs between consecutive vertex offsets ``v`` (measured across
+the line direction); inside a slab no vertex lies, so each connected piece of the slab is
+a trapezoid. Pieces of neighbouring slabs that share a stretch of their common line are
+adjacent; two adjacent pieces belong to one cell when each is the other's only neighbour
+on that side. Where the region splits or merges (at an obstacle, in a notch) a piece has
+two neighbours and a new cell begins: Choset's critical points, found without classifying
+vertices, so horizontal edges and touching vertices need no special cases.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon, box
+from shapely.geometry.base import BaseGeometry
+
+from .region import polygons_of
+from .sweep import SweepFrame
+
+MONOTONE_TOLERANCE = 1e-6
+"""Relative size (of the polygon's extent) below which a dent does not break monotonicity."""
+
+
+@dataclass(frozen=True)
+class _Piece:
+    slab: int
+    polygon: Polygon
+    bottom: tuple[float, float]  # u-interval on the slab's lower line
+    top: tuple[float, float]
+
+
+def _interval(uv: np.ndarray, level: float, tolerance: float) -> tuple[float, float]:
+    on = np.abs(uv[:, 1] - level) <= tolerance
+    if not on.any():
+        return (math.nan, math.nan)
+    return float(uv[on, 0].min()), float(uv[on, 0].max())
+
+
+def _pieces(region: BaseGeometry, frame: SweepFrame) -> tuple[list[_Piece], float]:
+    """The region in the frame, cut into slabs between its vertices' offsets."""
+    uv_region = shapely.transform(region, frame.to_frame)
+    coords = shapely.get_coordinates(uv_region)
+    scale = max(float(np.ptp(coords, axis=0).max()), 1.0)
+    tolerance = 1e-9 * scale
+    levels = np.unique(coords[:, 1])
+    levels = levels[np.concatenate([[True], np.diff(levels) > 100.0 * tolerance])]
+    u_lo, u_hi = float(coords[:, 0].min()) - 1.0, float(coords[:, 0].max()) + 1.0
+    slabs = [box(u_lo, a, u_hi, b) for a, b in zip(levels[:-1], levels[1:], strict=True)]
+    cut = shapely.intersection(uv_region, slabs)
+    pieces = []
+    for k, part in enumerate(cut):
+        for polygon in polygons_of(part):
+            if polygon.area <= tolerance * scale:
+                continue
+            uv = shapely.get_coordinates(polygon)
+            pieces.append(
+                _Piece(
+                    k,
+                    polygon,
+                    _interval(uv, levels[k], 1e3 * tolerance),
+                    _interval(uv, levels[k + 1], 1e3 * tolerance),
+                )
+            )
+    return pieces, tolerance
+
+
+def _overlap(a: tuple[float, float], b: tuple[float, float], tolerance: float) -> bool:
+    return min(a[1], b[1]) - max(a[0], b[0]) > 10.0 * tolerance
+
+
+def monotone_cells(region: BaseGeometry, angle: float) -> list[Polygon]:
+    """Cells of ``region`` monotone across lines of direction ``angle`` (rad, from east),
+    in ENU metres, ordered by their lowest offset."""
+    if region.is_empty:
+        return []
+    frame = SweepFrame((0.0, 0.0), angle)
+    pieces, tolerance = _pieces(region, frame)
+    by_slab: dict[int, list[int]] = defaultdict(list)
+    for index, piece in enumerate(pieces):
+        by_slab[piece.slab].append(index)
+    up: dict[int, list[int]] = defaultdict(list)
+    down: dict[int, list[int]] = defaultdict(list)
+    for index, piece in enumerate(pieces):
+        for other in by_slab.get(piece.slab + 1, []):
+            if _overlap(piece.top, pieces[other].bottom, tolerance):
+                up[index].append(other)
+                down[other].append(index)
+    parent = list(range(len(pieces)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for index in range(len(pieces)):
+        if len(up[index]) == 1 and len(down[up[index][0]]) == 1:
+            parent[root(up[index][0])] = root(index)
+    groups: dict[int, list[int]] = defaultdict(list)
+    for index in range(len(pieces)):
+        groups[root(index)].append(index)
+    cells = []
+    for members in sorted(groups.values(), key=lambda m: min(pieces[i].slab for i in m)):
+        union = shapely.union_all([pieces[i].polygon for i in members])
+        # slivers between pieces that GEOS did not node exactly are closed by a tiny buffer
+        merged = polygons_of(union)
+        if len(merged) > 1:
+            merged = polygons_of(shapely.buffer(shapely.buffer(union, 1e2 * tolerance), -1e2 * tolerance))
+        cells.extend(shapely.transform(p, frame.from_frame) for p in merged)
+    return cells
+
+
+def _turn(ring: np.ndarray, k: int) -> float:
+    """Cross product of the edges into and out of vertex ``k`` (> 0: a left turn)."""
+    a = ring[k] - ring[k - 1]
+    b = ring[(k + 1) % len(ring)] - ring[k]
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def is_monotone(polygon: BaseGeometry, angle: float) -> bool:
+    """Whether every line of direction ``angle`` crosses ``polygon`` in one interval.
+
+    True exactly for one polygon without holes whose boundary has no reflex local extreme
+    in the offset ``v``: a vertex, or a run of vertices at one offset, with both neighbours
+    on the same side where the interior lies on both sides too. O(n)."""
+    parts = polygons_of(polygon)
+    if len(parts) != 1 or parts[0].interiors:
+        return False
+    ring = np.asarray(shapely.orient_polygons(parts[0]).exterior.coords)[:-1]
+    uv = SweepFrame((0.0, 0.0), angle).to_frame(ring)
+    # overlays leave micrometre wiggles where slabs were joined; they are not real dents
+    tolerance = MONOTONE_TOLERANCE * max(float(np.ptp(uv, axis=0).max()), 1.0)
+    v = uv[:, 1]
+    n = len(v)
+    level = np.abs(np.roll(v, -1) - v) <= tolerance  # edge k -> k+1 runs along a line
+    if level.all():
+        return True
+    first = int(np.flatnonzero(~level)[0]) + 1  # a vertex that starts a run (or stands alone)
+    k = 0
+    while k < n:
+        a = (first + k) % n
+        b = a
+        while level[b] and (b - a) % n < n - 1:
+            b = (b + 1) % n
+        prev_v, next_v = v[(a - 1) % n], v[(b + 1) % n]
+        du = uv[b, 0] - uv[a, 0]
+        if prev_v > v[a] + tolerance and next_v > v[a] + tolerance:  # lowest point of a dip
+            if a == b:
+                if _turn(uv, a) < 0:
+                    return False
+            elif du < 0:
+                return False
+        elif prev_v < v[a] - tolerance and next_v < v[a] - tolerance:  # top of a peak
+            if a == b:
+                if _turn(uv, a) < 0:
+                    return False
+            elif du > 0:
+                return False
+        k += (b - a) % n + 1
+    return True

@@ -1,0 +1,206 @@
+"""Regions derived from the field and the footprint radius (ENU metres).
+
+- ``M'  = erode(M, r)``: where the vehicle may fly so that a disc of radius ``r`` under it
+  stays inside ``M``;
+- ``open(M, r) = M' (+) disc(r)``: everything such a footprint can wet (sharp corners of
+  ``M`` are out of reach).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from .polyline import cyclic_next, cyclic_previous, signed_area
+
+QUAD_SEGS = 16
+"""Segments per quarter circle in every buffer, so that areas compare like with like."""
+
+OVERLAY_GRID_M = 1e-6
+"""Snap-rounding grid (m) for overlays that GEOS cannot node, or gets wrong, in floating
+point (OverlayNG with a fixed precision model is robust by construction)."""
+
+
+def polygons_of(geometry: BaseGeometry) -> list[Polygon]:
+    """The polygons of a Polygon or MultiPolygon (empty parts dropped)."""
+    return [g for g in getattr(geometry, "geoms", [geometry]) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def convex_offset(ring: np.ndarray, distance: float) -> np.ndarray:
+    """Exact inward offset of a convex counter-clockwise ring by ``distance`` (m): the
+    vertices of the intersection of its edges' half-planes moved inwards, ``(k, 2)``, or an
+    empty array when nothing is left.
+
+    Each offset edge shrinks linearly as the distance grows; edges are dropped in the
+    order in which they shrink to nothing (a heap of collapse distances, updated for the
+    two neighbours of every dropped edge), which is the straight skeleton of a convex
+    polygon. O(n log n); when no edge has shrunk to nothing by ``distance`` (the usual case:
+    every offset edge still runs the way its edge does) the offset vertices are the
+    neighbouring offset lines' crossings, computed at once.
+    """
+    ring = np.asarray(ring, float)
+    d = cyclic_next(ring) - ring
+    d /= np.hypot(d[:, 0], d[:, 1])[:, None]
+    p, q = -d[:, 1], d[:, 0]  # inward unit normals
+    level = p * ring[:, 0] + q * ring[:, 1]  # edge line i at offset t: normal_i . x = level_i + t
+    moved = level + distance
+    p0, q0, moved0 = cyclic_previous(p), cyclic_previous(q), cyclic_previous(moved)
+    det = p0 * q - q0 * p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertices = np.column_stack([(q * moved0 - q0 * moved) / det, (p0 * moved - p * moved0) / det])
+    edges = cyclic_next(vertices) - vertices
+    if np.all(np.isfinite(vertices)) and np.all(edges[:, 0] * d[:, 0] + edges[:, 1] * d[:, 1] >= 0.0):
+        return vertices
+    normal = np.column_stack([p, q])
+    return _offset_by_collapse(d.tolist(), normal.tolist(), level.tolist(), distance)
+
+
+def _offset_by_collapse(d: list, normal: list, level: list, distance: float) -> np.ndarray:
+    """:func:`convex_offset` when edges collapse: the heap of collapse distances, in plain
+    floats (a few microseconds per edge)."""
+    n = len(d)
+
+    def meet(a: int, b: int) -> tuple[float, float, float, float] | None:
+        (pa, qa), (pb, qb) = normal[a], normal[b]
+        det = pa * qb - qa * pb
+        if abs(det) < 1e-14:
+            return None
+        la, lb = level[a], level[b]
+        return (qb * la - qa * lb) / det, (pa * lb - pb * la) / det, (qb - qa) / det, (pa - pb) / det
+
+    before = [(i - 1) % n for i in range(n)]
+    after = [(i + 1) % n for i in range(n)]
+
+    def collapse(i: int) -> float:
+        start, end = meet(before[i], i), meet(i, after[i])
+        if start is None or end is None:
+            return -math.inf  # its neighbours are parallel: it is already gone
+        dx, dy = d[i]
+        length0 = (end[0] - start[0]) * dx + (end[1] - start[1]) * dy
+        rate = (end[2] - start[2]) * dx + (end[3] - start[3]) * dy
+        return math.inf if rate >= 0 else -length0 / rate
+
+    alive = [True] * n
+    version = [0] * n
+    heap = [(collapse(i), i, 0) for i in range(n)]
+    heapq.heapify(heap)
+    count = n
+    while heap:
+        when, i, stamp = heapq.heappop(heap)
+        if not alive[i] or stamp != version[i]:
+            continue
+        if when >= distance:
+            break
+        if count <= 3:
+            return np.empty((0, 2))
+        alive[i] = False
+        count -= 1
+        a, b = before[i], after[i]
+        after[a], before[b] = b, a
+        for j in (a, b):
+            version[j] += 1
+            heapq.heappush(heap, (collapse(j), j, version[j]))
+    first = alive.index(True)
+    vertices = []
+    k = first
+    while True:
+        crossing = meet(before[k], k)
+        if crossing is None:
+            return np.empty((0, 2))
+        vertices.append((crossing[0] + distance * crossing[2], crossing[1] + distance * crossing[3]))
+        k = after[k]
+        if k == first:
+            return np.array(vertices)
+
+
+def _is_convex(polygon: BaseGeometry) -> bool:
+    return (
+        isinstance(polygon, Polygon)
+        and not polygon.interiors
+        and polygon.area >= shapely.convex_hull(polygon).area * (1.0 - 1e-12)
+    )
+
+
+ARC_SAFETY = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
+"""Round a reflex corner GEOS puts the eroded boundary's vertices on the circle of radius
+``r``, so its chords come closer (by 0.12 % of ``r``); eroding by ``r`` times this keeps
+every chord ``r`` away."""
+
+
+def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
+    """GEOS's erosion of a non-convex polygon, made conservative: every point at least
+    ``radius`` from the boundary. The distance is raised by :data:`ARC_SAFETY` for the
+    chords round reflex corners, and by any shortfall of a vertex (GEOS simplifies its input
+    by up to 1 % of the distance) until there is none (three rounds at most). Parts whose
+    interior point is not ``radius`` deep are GEOS artefacts and dropped."""
+    boundary = shapely.boundary(polygon)
+    distance = radius * ARC_SAFETY
+    for _ in range(3):
+        eroded = shapely.buffer(polygon, -distance, quad_segs=QUAD_SEGS)
+        if eroded.is_empty:
+            return Polygon()
+        depth = float(shapely.distance(shapely.points(shapely.get_coordinates(eroded)), boundary).min())
+        shortfall = radius * ARC_SAFETY - depth
+        if shortfall <= 1e-9 * radius:
+            break
+        distance += shortfall
+    parts = polygons_of(eroded)
+    depths = shapely.distance(np.array([p.representative_point() for p in parts]), boundary)
+    kept = [p for p, d in zip(parts, depths, strict=True) if d >= radius * (1.0 - 1e-6)]
+    if len(kept) == len(parts):
+        return eroded
+    return shapely.union_all(kept) if kept else Polygon()
+
+
+def erode(polygon: BaseGeometry, radius: float) -> BaseGeometry:
+    """The field eroded by ``radius`` metres (may be empty).
+
+    GEOS's negative buffer simplifies its input by 1 % of the distance and can fail
+    outright: an empty result for a thin hexagon whose inradius exceeds the distance, or a
+    spurious inverted sliver for a rhombus eroded just past its inradius. For a convex
+    polygon the exact offset (:func:`convex_offset`) decides: nothing when it is empty,
+    GEOS's result when that is valid and within 1 % of the exact area (so plans agree with
+    a plain ``buffer(-r)`` check; it is never larger than the exact erosion), the exact
+    polygon otherwise. Other polygons get GEOS's result made conservative
+    (:func:`_deep_enough`).
+    """
+    if polygon.is_empty:
+        return Polygon()
+    if isinstance(polygon, MultiPolygon):
+        return shapely.union_all([erode(part, radius) for part in polygon.geoms])
+    if _is_convex(polygon):
+        eroded = shapely.buffer(polygon, -radius, quad_segs=QUAD_SEGS)
+        exact = convex_offset(np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1], radius)
+        if len(exact) < 3:
+            return Polygon()
+        if isinstance(eroded, Polygon) and eroded.is_valid and eroded.area >= 0.99 * signed_area(exact):
+            return eroded
+        return Polygon(exact)
+    return _deep_enough(polygon, radius)
+
+
+def reachable(polygon: BaseGeometry, radius: float) -> BaseGeometry:
+    """Morphological opening of the field by a disc of ``radius`` metres."""
+    return shapely.buffer(erode(polygon, radius), radius, quad_segs=QUAD_SEGS)
+
+
+def convex_ring(polygon: BaseGeometry) -> np.ndarray:
+    """Counter-clockwise open vertex ring ``(n, 2)`` of a convex polygon, without repeats.
+
+    Returns fewer than three rows when the polygon is degenerate (a point or a segment).
+    """
+    if polygon.is_empty:
+        return np.empty((0, 2))
+    if not isinstance(polygon, Polygon):
+        polygon = shapely.convex_hull(polygon)
+        if not isinstance(polygon, Polygon):
+            return np.asarray(shapely.get_coordinates(polygon)).reshape(-1, 2)[:2]
+    ring = np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1]
+    scale = max(float(np.ptp(ring, axis=0).max()), 1.0) if len(ring) else 1.0
+    keep = np.linalg.norm(ring - cyclic_previous(ring), axis=1) > 1e-9 * scale
+    return ring[keep]
