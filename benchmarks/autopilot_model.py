@@ -2,10 +2,13 @@
 
     python benchmarks/autopilot_model.py --radius 5
 
-For the spray planner's plans: the judge's geometric reachable coverage and modelled time,
-then the autopilot model (corners rounded, pump off after 1 s below SPRAY_SPEED_MIN) flying
-through every corner, and with the mission's default 1 s holds at sprayed turns sharper
-than 30 degrees, for SPRAY_SPEED_MIN = 100 cm/s (ArduPilot's default) and 30 cm/s.
+For the spray planner's plans of the paper's 40 random polygons: the judge's geometric
+coverage and time, then the calibrated ArduCopter model (``sprayplan.vehicle.autopilot``,
+checked against SITL by ``benchmarks/sitl_calibration.py``) flying the mission with each
+hold policy (none: through every corner; ``needed``, the default: 1 s where the flight would
+otherwise lose coverage; ``sharp``: 1 s at every sprayed turn sharper than 30 degrees), at
+ArduPilot's default ``SPRAY_SPEED_MIN`` (100 cm/s) and at the value ``sprayplan plan``
+advises for each mission.
 """
 
 from __future__ import annotations
@@ -13,11 +16,31 @@ from __future__ import annotations
 import argparse
 import datetime
 import statistics
+from dataclasses import replace
+
+from tqdm import tqdm
 
 import sprayplan
 from sprayplan.evaluate import evaluate
+from sprayplan.evaluate.flown import flown_figures, recommend_spray_speed_min
 from sprayplan.experiments.random_polygons import paper_cases
-from sprayplan.vehicle.autopilot import AutopilotModel, corner_stops, flown_figures
+from sprayplan.vehicle.autopilot import AutopilotModel
+from sprayplan.vehicle.mission import MissionOptions, mission_holds
+
+POLICIES = (
+    ("no holds: through every corner", MissionOptions(corner_hold=0.0)),
+    ("1 s holds where needed (default)", MissionOptions()),
+    ("1 s holds at sprayed turns > 30 deg", MissionOptions(hold_at="sharp")),
+)
+
+
+def row(name: str, minimum: str, figures: list) -> str:
+    return (
+        f"| {name} | {minimum} | {statistics.fmean(f.coverage_reachable for f in figures):.4f} | "
+        f"{min(f.coverage_reachable for f in figures):.4f} | "
+        f"{statistics.fmean(f.coverage_field for f in figures):.4f} | "
+        f"{statistics.fmean(f.flight_time_s for f in figures):.1f} |"
+    )
 
 
 def main() -> None:
@@ -26,32 +49,24 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2021)
     args = parser.parse_args()
     plans = [sprayplan.plan(c.polygon, radius=args.radius) for c in paper_cases(args.seed, 5)]
-    print(f"# {len(plans)} random polygons, spray planner, r = {args.radius:g} m, {datetime.date.today()}\n")
-    print(
-        "| flight | SPRAY_SPEED_MIN | mean reachable coverage | worst | mean field coverage | mean time (s) |"
-    )
-    print("|---|---:|---:|---:|---:|---:|")
-    geometric = [evaluate(p) for p in plans]
-    print(
-        f"| plan as drawn (judge) | - | {statistics.fmean(f.coverage_reachable for f in geometric):.4f} | "
-        f"{min(f.coverage_reachable for f in geometric):.4f} | "
-        f"{statistics.fmean(f.coverage_field for f in geometric):.4f} | "
-        f"{statistics.fmean(f.flight_time_s for f in geometric):.1f} |"
-    )
-    for name, hold in (("flown through every corner", 0.0), ("1 s hold at sprayed turns > 30 deg", 1.0)):
-        for minimum in (1.0, 0.3):
-            model = AutopilotModel(spray_speed_min=minimum)
-            flown = [
-                flown_figures(p, model=model, stops=corner_stops(p, 30.0) if hold else None, hold=hold)
-                for p in plans
-            ]
-            print(
-                f"| {name} | {minimum * 100:.0f} cm/s | "
-                f"{statistics.fmean(f.coverage_reachable for f in flown):.4f} | "
-                f"{min(f.coverage_reachable for f in flown):.4f} | "
-                f"{statistics.fmean(f.coverage_field for f in flown):.4f} | "
-                f"{statistics.fmean(f.flight_time_s for f in flown):.1f} |"
-            )
+    lines = [
+        f"# {len(plans)} random polygons, spray planner, r = {args.radius:g} m, {datetime.date.today()}\n",
+        "| flight | SPRAY_SPEED_MIN | mean reachable coverage | worst | mean field coverage "
+        "| mean time (s) |",
+        "|---|---:|---:|---:|---:|---:|",
+        row("plan as drawn (judge)", "-", [evaluate(p) for p in plans]),
+    ]
+    default = AutopilotModel()
+    with tqdm(total=len(POLICIES) * len(plans), desc="missions") as bar:
+        for name, options in POLICIES:
+            at_default, advised = [], []
+            for p in plans:
+                holds = mission_holds(p, options)
+                at_default.append(flown_figures(p, model=replace(default, spray_speed_min=1.0), holds=holds))
+                advised.append(recommend_spray_speed_min(p, model=default, holds=holds)[1])
+                bar.update()
+            lines += [row(name, "100 cm/s", at_default), row(name, "advised", advised)]
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -1,70 +1,110 @@
-"""The autopilot model: rounded corners, speed through turns, the sprayer's pauses."""
+"""The autopilot model: ArduCopter's S-curve legs, blended corners, holds, take-off and
+landing, and the sprayer's pauses. What it must agree with is SITL (tests/test_sitl.py and
+benchmarks/sitl_calibration.py); these tests hold it to ArduCopter's rules."""
 
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.core.field import Field
 from sprayplan.core.plan import Plan
+from sprayplan.errors import InputError
 from sprayplan.evaluate import evaluate
+from sprayplan.evaluate.flown import flown_figures, recommend_spray_speed_min
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
-from sprayplan.vehicle.autopilot import (
-    AutopilotModel,
-    corner_stops,
-    flown_figures,
-    fly,
-    recommend_spray_speed_min,
-)
+from sprayplan.vehicle.autopilot import AutopilotModel, corner_stops, fly, schedule
+from sprayplan.vehicle.scurve import Limits, profile, snap_limit
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
+LIMITS = Limits(2.0, 2.5, 1.0, snap_limit(1.0, 0.15))
 
 
-def _plan(points, spray=None, altitudes=None):
+def _plan(points, spray=None, altitudes=None, speed=2.0):
     points = np.asarray(points, float)
     spray = np.ones(len(points) - 1, bool) if spray is None else np.asarray(spray)
-    return Plan(points, spray, FIELD, 2.0, 4.0, 2.0, "test", altitudes=altitudes)
+    return Plan(points, spray, FIELD, 2.0, 4.0, speed, "test", altitudes=altitudes)
 
 
-def test_straight_leg_accelerates_cruises_and_brakes():
+@given(length=st.floats(0.05, 200.0), speed=st.floats(0.5, 12.0), accel=st.floats(0.5, 5.0))
+@settings(max_examples=200, deadline=None)
+def test_an_s_curve_leg_is_a_consistent_rest_to_rest_profile(length, speed, accel):
+    leg = profile(length, Limits(speed, accel, 1.0, snap_limit(1.0, 0.15)))
+    t = np.linspace(0.0, leg.duration, 4001)
+    s, v, a = leg.at(t)
+    assert s[0] == 0.0 and s[-1] == pytest.approx(length, rel=1e-9, abs=1e-9)
+    assert v[0] == 0.0 and v[-1] == pytest.approx(0.0, abs=1e-9)
+    assert v.max() <= speed * (1 + 1e-9) and np.abs(a).max() <= accel * (1 + 1e-6)
+    assert np.all(np.diff(s) >= -1e-12)  # never backwards
+    dt = t[1] - t[0]
+    assert np.allclose(np.diff(s) / dt, (v[1:] + v[:-1]) / 2, atol=1e-3 * max(speed, 1.0))
+
+
+def test_accelerating_to_two_metres_per_second_takes_what_arducopter_takes():
+    # WPNAV_ACCEL 250 cm/s^2, WPNAV_JERK 1 m/s^3, ATC_INPUT_TC 0.15 s: the jerk limit
+    # keeps the acceleration below 1.3 m/s^2, and 0 -> 2 m/s takes 3.14 s over 3.14 m
+    leg = profile(30.0, LIMITS)
+    assert leg.peak_speed == pytest.approx(2.0)
+    assert leg.accel_end == pytest.approx(3.144, abs=1e-3)
+    assert leg.duration == pytest.approx(30.0 / 2.0 + 3.144, abs=1e-3)
+    short = profile(1.0, LIMITS)  # too short to reach the speed: it peaks lower
+    assert short.peak_speed < 0.6 and short.duration > 3.5
+
+
+def test_a_straight_leg_accelerates_cruises_and_brakes():
     flown = fly(_plan([(5, 5), (55, 5)]))
-    assert flown.speed.max() == pytest.approx(2.0)
+    aloft = flown.altitudes > 3.9
+    assert flown.speed.max() == pytest.approx(2.0, rel=1e-3)
     assert flown.speed[0] == 0 and flown.speed[-1] == 0
-    assert flown.time[-1] == pytest.approx(50 / 2 + 2 / 1, rel=1e-3)  # trapezoid: d/v + v/a
+    model = AutopilotModel()
+    horizontal = profile(50.0, LIMITS).duration
+    assert flown.time[-1] > horizontal + model.takeoff_delay + 4.0 / model.land_speed
+    assert np.all(np.abs(flown.points[aloft, 1] - 5.0) < 1e-9)
 
 
-def test_right_angle_is_cut_by_half_a_metre_at_two_metres_per_second():
-    flown = fly(_plan([(5, 5), (30, 5), (30, 30)]))
-    distance = np.min(np.hypot(*(flown.points - [30, 5]).T))
-    assert distance == pytest.approx(0.5, abs=0.02)
-    assert flown.corner_cut == pytest.approx(0.5, abs=1e-6)
-    # the turn keeps cruise speed: lateral acceleration allows it
-    assert flown.speed[np.argmin(np.hypot(*(flown.points - [30, 5]).T))] > 1.9
-
-
-def test_a_hold_makes_the_vehicle_pass_over_the_corner():
+def test_a_right_angle_is_blended_within_the_waypoint_radius():
     plan = _plan([(5, 5), (30, 5), (30, 30)])
-    stops = corner_stops(plan)
-    assert stops.tolist() == [False, True, False]
-    flown = fly(plan, stops=stops, hold=1.0)
-    assert np.min(np.hypot(*(flown.points - [30, 5]).T)) < 1e-9
+    flown = fly(plan)
+    distance = np.hypot(*(flown.points - [30, 5]).T)
+    corner = int(np.argmin(distance))
+    cut = distance[corner]
+    assert 0.2 < cut < AutopilotModel().wpnav_radius  # rounded, never beyond WPNAV_RADIUS
+    assert flown.corner_cut == pytest.approx(cut, abs=1e-6)
+    assert 0.3 < flown.speed[corner] < 2.0  # slowed, but not stopped
+    # the blended path cuts the corner; chasing its target, the vehicle swings out by
+    # centimetres at most (SITL: a few centimetres at 2 m/s)
+    assert np.all(flown.points[:, 0] <= 30 + 0.05) and np.all(flown.points[:, 1] >= 5 - 0.05)
+
+
+def test_a_hold_makes_the_vehicle_pass_over_the_corner_and_wait():
+    plan = _plan([(5, 5), (30, 5), (30, 30)])
+    holds = np.where(corner_stops(plan), 1.0, 0.0)
+    assert holds.tolist() == [0.0, 1.0, 0.0]
+    flown = fly(plan, holds=holds)
+    # the mission stops it short of the corner by its overshoot; overshooting, it reaches it
+    at_corner = np.hypot(*(flown.points - [30, 5]).T) < 0.01
+    assert at_corner.any()
+    assert np.all(flown.points[:, 0] <= 30 + 0.05)  # swinging out of the turn by centimetres
+    assert flown.time[at_corner].max() - flown.time[at_corner].min() >= 0.2
     assert flown.time[-1] > fly(plan).time[-1] + 1.0
 
 
-def test_holds_a_few_centimetres_apart_take_seconds_not_days():
-    # two sharp sprayed corners 3 cm apart, both held: the vehicle stands at each
-    plan = _plan([(5, 5), (30, 5), (30, 5.03), (5, 5.03)])
-    stops = corner_stops(plan)
-    assert stops.tolist() == [False, True, True, False]
-    flown = fly(plan, stops=stops, hold=1.0)
-    rest_to_rest = 2.0 * math.sqrt(0.03 / 1.0)
-    assert flown.time[-1] <= 2 * (25 / 2 + 2 / 1) + 2 * 1.0 + rest_to_rest + 0.1
+def test_a_start_back_the_way_it_came_is_later_than_one_round_a_corner():
+    model = AutopilotModel()
+    for turn_to, reversal in (((30, 30), 0.5), ((5, 5), 1.0)):
+        points = np.array([(5, 5), (30, 5), turn_to], float)
+        timing = schedule(points, np.full(3, 4.0), 2.0, np.array([0.0, 1.0, 0.0]), model)
+        first, second = timing.legs
+        waited = second.start - (first.start + first.profile.duration + 1.0)
+        assert waited == pytest.approx(model.restart_delay + model.reversal_delay * reversal**4)
 
 
-def test_pump_pauses_when_the_vehicle_reverses():
+def test_pump_pauses_when_the_vehicle_slows_below_spray_speed_min():
     plan = _plan([(5, 5), (30, 5), (5, 5.2)])  # nearly a U-turn on the spot
     default = flown_figures(plan, model=AutopilotModel(spray_speed_min=1.0))
     eager = flown_figures(plan, model=AutopilotModel(spray_speed_min=0.0))
@@ -79,35 +119,56 @@ def test_sprayer_commands_gate_the_pump():
     assert flown.pumping[(flown.points[:, 0] > 32) & (flown.points[:, 0] < 50)].all()
 
 
-def test_flown_path_stays_in_the_convex_eroded_field():
+def test_flown_path_stays_near_the_convex_eroded_field():
     field = Polygon([(0, 0), (50, 0), (56, 30), (4, 36)])
     plan = sprayplan.plan(field, radius=3.0)
-    flown = fly(plan)
-    assert excursion(flown.points, erode(field, 3.0)) <= 1e-6
+    exact = fly(plan, model=AutopilotModel(tracking_lag=0.0))  # the navigation target
+    assert excursion(exact.points, erode(field, 3.0)) <= 1e-6
+    flown = fly(plan)  # the vehicle chasing it swings out by centimetres
+    assert 0.0 < excursion(flown.points, erode(field, 3.0)) <= 0.1
 
 
 def test_flown_coverage_recovers_with_corner_holds():
     plan = sprayplan.plan(Polygon([(0, 0), (40, 0), (14, 33)]), radius=4.0)
     through = flown_figures(plan)
-    held = flown_figures(plan, stops=corner_stops(plan, 30.0), hold=1.0)
+    held = flown_figures(plan, holds=np.where(corner_stops(plan, 30.0), 1.0, 0.0))
     assert through.coverage_reachable < evaluate(plan).coverage_reachable - 1e-3
     assert held.coverage_reachable > through.coverage_reachable
 
 
 def test_recommended_spray_speed_min_is_a_valid_setting():
     plan = sprayplan.plan(Polygon([(0, 0), (40, 0), (40, 30), (0, 30)]), radius=3.0)
-    value, figures = recommend_spray_speed_min(plan, stops=corner_stops(plan), hold=1.0)
+    holds = np.where(corner_stops(plan), 1.0, 0.0)
+    value, figures = recommend_spray_speed_min(plan, holds=holds)
     assert 0.0 <= value <= 1.0
-    best = flown_figures(plan, model=AutopilotModel(spray_speed_min=0.0), stops=corner_stops(plan), hold=1.0)
+    best = flown_figures(plan, model=AutopilotModel(spray_speed_min=0.0), holds=holds)
     assert figures.coverage_reachable >= best.coverage_reachable - 1e-3
 
 
-def test_altitude_changes_stop_the_vehicle():
+def test_a_descent_between_legs_is_flown_where_the_plan_drops():
     plan = _plan([(5, 5), (20, 5), (20, 5), (35, 5)], spray=[True, False, True], altitudes=[4, 4, 2, 2])
     flown = fly(plan)
-    at = np.flatnonzero(np.isclose(flown.points[:, 0], 20))
-    assert flown.speed[at].min() == 0.0
-    assert math.isclose(flown.altitudes[-1], 2.0)
+    at = np.hypot(*(flown.points - [20, 5]).T) < 1e-9
+    assert flown.speed[at].min() <= 1e-6  # the first leg ends at rest before the drop
+    first, last = flown.points[:, 0] < 19.0, (flown.points[:, 0] > 21.0) & (flown.time < flown.reached[-1])
+    assert np.allclose(flown.altitudes[first & (flown.time > flown.reached[0])], 4.0, atol=0.05)
+    assert np.allclose(flown.altitudes[last], 2.0, atol=0.05)
+    assert flown.altitudes[-1] == 0.0  # it lands at the end
+
+
+def test_parameters_come_from_a_vehicle_parameter_list():
+    model = AutopilotModel.from_params(
+        {"WPNAV_ACCEL": 100, "WPNAV_RADIUS": 50, "SPRAY_SPEED_MIN": 40, "FOO": 3}
+    )
+    assert model.wpnav_accel == pytest.approx(1.0)
+    assert model.wpnav_radius == pytest.approx(0.5)
+    assert model.spray_speed_min == pytest.approx(0.4)
+    assert model.corner_acceleration == pytest.approx(2.0)
+    slow = fly(_plan([(5, 5), (55, 5)]), model=model)
+    assert slow.time[-1] > fly(_plan([(5, 5), (55, 5)])).time[-1]
+    assert AutopilotModel.from_params({}, tracking_lag=0.3).tracking_lag == 0.3
+    with pytest.raises(InputError, match="no setting tracking_lagg"):
+        AutopilotModel.from_params({}, tracking_lagg=0.3)
 
 
 def test_margin_keeps_the_path_further_in():
@@ -119,5 +180,4 @@ def test_margin_keeps_the_path_further_in():
     assert safe.details["margin"] == 0.5
     with pytest.raises(sprayplan.InputError, match="margin"):
         sprayplan.plan(field, radius=3.0, margin=-1)
-    with pytest.raises(sprayplan.FieldError, match="margin"):
-        sprayplan.plan(field, radius=3.0, margin=13)
+    assert math.isfinite(evaluate(safe).flight_time_s)

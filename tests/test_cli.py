@@ -169,7 +169,7 @@ def test_plan_writes_several_mission_formats(tmp_path, court, capsys):
     code, text, err = run(capsys, *args)
     assert code == 0, err
     assert all(out.stat().st_size > 100 for out in outs)
-    assert "autopilot model" in text and "SPRAY_SPEED_MIN" in text
+    assert "ArduCopter model" in text and "SPRAY_SPEED_MIN" in text
 
 
 def test_mission_for_a_path_leaving_the_field_is_refused(tmp_path, capsys):

@@ -19,6 +19,8 @@ from sprayplan.geometry.geodesy import GeodeticPoint
 from sprayplan.io import read_field
 from sprayplan.io.export import export
 from sprayplan.io.geojson import field_to_geojson
+from sprayplan.vehicle.autopilot import mission_path
+from sprayplan.vehicle.mission import MissionOptions, mission_holds
 
 SQUARE = [(0.0, 0.0), (30.0, 0.0), (30.0, 20.0), (0.0, 20.0)]
 
@@ -63,6 +65,12 @@ def test_a_half_metre_field_is_refused_and_a_one_metre_one_plans():
     assert not plan.hover and figures.coverage_reachable >= 0.999
 
 
+def _commanded(plan) -> np.ndarray:
+    """The points the plan's mission commands (held corners after a stop short of them)."""
+    holds = mission_holds(plan, MissionOptions())
+    return mission_path(plan.waypoints, plan.spray, plan.altitudes, plan.speed, holds).points
+
+
 def test_a_ten_kilometre_field_plans_and_its_mission_is_centimetre_exact(tmp_path):
     field = Field.from_local(box(0, 0, 10_000, 10_000), GeodeticPoint(19.4, -99.1))
     plan, figures = _figures(field, radius=25.0)
@@ -72,7 +80,7 @@ def test_a_ten_kilometre_field_plans_and_its_mission_is_centimetre_exact(tmp_pat
     navs = [loader.wp(i) for i in range(loader.count()) if loader.wp(i).command == 16]
     back = field.to_local(np.array([[w.x, w.y] for w in navs]))
     # 8 decimals of a degree is 1.1 mm; the tangent plane adds nothing measurable at 7 km
-    assert max(np.min(np.hypot(*(plan.waypoints - b).T)) for b in back) < 0.01
+    assert max(np.min(np.hypot(*(_commanded(plan) - b).T)) for b in back) < 0.01
 
 
 def test_radius_just_below_the_inradius_plans_and_just_above_is_refused():
@@ -124,7 +132,7 @@ def test_fields_across_the_antimeridian_and_near_the_poles(tmp_path, name, latlo
     assert np.all(np.abs(points[:, 0]) <= 90.0) and np.all(np.abs(points[:, 1]) <= 180.0)
     navs = [k for k in range(1, loader.count()) if loader.wp(k).command == 16]
     back = field.to_local(points[navs])
-    assert max(np.min(np.hypot(*(plan.waypoints - b).T)) for b in back) < 0.01
+    assert max(np.min(np.hypot(*(_commanded(plan) - b).T)) for b in back) < 0.01
 
 
 def test_a_geojson_with_several_field_polygons_is_refused(tmp_path):
@@ -133,3 +141,18 @@ def test_a_geojson_with_several_field_polygons_is_refused(tmp_path):
     path.write_text(json.dumps({"type": "FeatureCollection", "features": [feature, feature]}))
     with pytest.raises(InputError, match="2 field polygons.*one per file"):
         read_field(path)
+
+
+@pytest.mark.parametrize(
+    ("method", "options", "named"),
+    [
+        ("spray", {"arc_tolerence": 0.1}, "arc_tolerence"),  # a misspelt option
+        ("paper", {"arc_tolerance": 0.1}, "arc_tolerance"),  # another planner's option
+        ("torres", {"choset_angle": 0.0}, "choset_angle"),
+    ],
+)
+def test_a_planner_refuses_options_it_does_not_take(method, options, named):
+    field = [(0, 0), (40, 0), (40, 30), (0, 30)]
+    with pytest.raises(InputError, match=f"the {method} planner takes no option {named}"):
+        sprayplan.plan(field, radius=2.5, method=method, **options)
+    assert sprayplan.plan(field, radius=2.5, arc_tolerance=0.2).method == "spray"  # a real one is taken

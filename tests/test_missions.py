@@ -11,8 +11,9 @@ from pymavlink import mavwp
 import sprayplan
 from sprayplan.experiments.demo import SPRINKLER, court_field
 from sprayplan.io.export import export
+from sprayplan.vehicle.autopilot import AutopilotModel, mission_path
 from sprayplan.vehicle.mavlink import mavlink
-from sprayplan.vehicle.mission import MissionOptions, build_mission, compass_heading
+from sprayplan.vehicle.mission import MissionOptions, build_mission, compass_heading, mission_holds
 
 NAV = mavlink.MAV_CMD_NAV_WAYPOINT
 SPRAYER = mavlink.MAV_CMD_DO_SPRAYER
@@ -63,17 +64,31 @@ def test_waypoints_file_reads_back_in_pymavlink(tmp_path, court_plan):
     assert items[-1].command == mavlink.MAV_CMD_NAV_LAND
     last_waypoint = [i for i in items[:-1] if i.command == NAV][-1]
     assert (items[-1].x, items[-1].y) == (last_waypoint.x, last_waypoint.y)  # straight down at the end
-    # every plan waypoint is a position item, in order, at its altitude above home
+    # every point of the mission path is a position item, in order, at its altitude above
+    # home, and among them every plan waypoint (a held corner after its stop)
     positions = [i for i in items[1:] if i.command in (NAV, mavlink.MAV_CMD_NAV_TAKEOFF)]
-    latlon = court_plan.field.to_geodetic(court_plan.waypoints)
-    assert len(positions) == len(court_plan.waypoints)
-    np.testing.assert_allclose([[i.x, i.y] for i in positions], latlon, atol=1e-7)
+    path = _path(court_plan)
+    assert len(positions) == len(path.points)
+    np.testing.assert_allclose(
+        [[i.x, i.y] for i in positions], court_plan.field.to_geodetic(path.points), atol=1e-7
+    )
+    corners = np.array([[positions[k].x, positions[k].y] for k in path.last_of()])
+    np.testing.assert_allclose(corners, court_plan.field.to_geodetic(court_plan.waypoints), atol=1e-7)
     assert all(i.frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT for i in positions)
+
+
+def _path(plan):
+    holds = mission_holds(plan, MissionOptions())
+    return mission_path(plan.waypoints, plan.spray, plan.altitudes, plan.speed, holds)
 
 
 def test_sprayer_on_exactly_along_spray_legs(tmp_path, court_plan):
     items = _load(export(court_plan, tmp_path / "m.waypoints"))
-    assert _sprayer_state_per_leg(items) == court_plan.spray.tolist()
+    path = _path(court_plan)
+    assert _sprayer_state_per_leg(items) == path.spray.tolist()
+    # each plan leg as the plan sprays it: the legs from a plan waypoint's last point on
+    legs = np.array(_sprayer_state_per_leg(items))[path.last_of()[:-1]]
+    assert legs.tolist() == court_plan.spray.tolist()
     # never sprayed while climbing: the sprayer first comes on after the take-off
     takeoff = next(k for k, i in enumerate(items) if i.command == mavlink.MAV_CMD_NAV_TAKEOFF)
     first_on = next(k for k, i in enumerate(items) if i.command == SPRAYER and i.param1 > 0)
@@ -84,7 +99,27 @@ def test_geodetic_round_trip_within_a_centimetre(tmp_path, court_plan):
     items = _load(export(court_plan, tmp_path / "m.waypoints"))
     positions = [i for i in items[1:] if i.command in (NAV, mavlink.MAV_CMD_NAV_TAKEOFF)]
     back = court_plan.field.to_local(np.array([[i.x, i.y] for i in positions]))
-    assert np.abs(back - court_plan.waypoints).max() < 0.01
+    assert np.abs(back - _path(court_plan).points).max() < 0.01
+
+
+def test_a_held_corner_is_a_stop_short_of_it_then_the_corner(court_plan):
+    holds = mission_holds(court_plan, MissionOptions())
+    path = mission_path(court_plan.waypoints, court_plan.spray, court_plan.altitudes, court_plan.speed, holds)
+    inner = np.zeros(len(holds), bool)
+    inner[1:-1] = True
+    held = np.flatnonzero(inner & (holds > 0))
+    assert len(held) and len(path.points) == len(court_plan.waypoints) + len(held)
+    for k in held:
+        stop, corner = np.flatnonzero(path.waypoint == k)
+        assert np.array_equal(path.points[corner], court_plan.waypoints[k])  # the next leg starts on it
+        assert path.holds[stop] == holds[k] and path.holds[corner] == 0.0
+        approach = court_plan.waypoints[k] - court_plan.waypoints[k - 1]
+        back = court_plan.waypoints[k] - path.points[stop]
+        cross = approach[0] * back[1] - approach[1] * back[0]
+        # short of it along the approach, by at most the overshoot at cruise speed
+        assert cross == pytest.approx(0.0, abs=1e-9) and back @ approach > 0
+        assert np.hypot(*back) <= AutopilotModel().stop_overshoot * court_plan.speed + 1e-9
+        assert path.spray[stop] == court_plan.spray[k - 1]  # the sprayer switches on the corner
 
 
 def test_corner_holds_at_sharp_sprayed_turns(tmp_path, court_plan):
@@ -111,7 +146,7 @@ def test_held_heading_for_an_elliptical_sprinkler(ellipse_plan):
 def test_px4_mission_reads_back(tmp_path, court_plan):
     path = export(court_plan, tmp_path / "px4.waypoints", MissionOptions(firmware="px4", actuator=2))
     items = _load(path)
-    assert _sprayer_state_per_leg(items, "px4") == court_plan.spray.tolist()
+    assert _sprayer_state_per_leg(items, "px4") == _path(court_plan).spray.tolist()
 
 
 def test_rtl_end_action(court_plan):

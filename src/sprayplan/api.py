@@ -18,7 +18,7 @@ from .core.sprinkler import Paraboloid
 from .errors import FieldError, FootprintTooLargeError, InputError
 from .geometry.footprint import GroundFootprint
 from .geometry.region import QUAD_SEGS, erode, polygons_of
-from .planners import PlanRequest, get_planner, needs_convex
+from .planners import PlanRequest, check_options, get_planner, needs_convex
 from .vehicle.flight import Vehicle
 from .vehicle.sorties import Resources
 
@@ -129,6 +129,7 @@ def plan(
     if vehicle is None:
         vehicle = Vehicle() if speed is None else Vehicle(speed=_positive(speed, "speed"))
     planner = get_planner(method)
+    check_options(method, options)
     start_xy = _point(start, "start")
     end_xy = _point(end, "end")
     planning = _shrunk(field, margin)

@@ -1,4 +1,5 @@
-"""Command line: ``sprayplan plan | fit | upload | demo | experiment``, one module per command.
+"""Command line: ``sprayplan plan | resume | fit | upload | pump-guard | demo | experiment``,
+one module per command.
 
 Errors in the input print one line, ``sprayplan: error: ...``, and exit with code 2.
 """
@@ -11,10 +12,10 @@ from collections.abc import Sequence
 from importlib.metadata import version
 
 from ..errors import SprayplanError
-from . import demo, experiment, fit, plan, upload
+from . import demo, experiment, fit, guard, plan, resume, upload
 
 EXIT_USAGE = 2
-COMMANDS = (plan, fit, upload, demo, experiment)
+COMMANDS = (plan, resume, fit, upload, guard, demo, experiment)
 
 
 def build_parser() -> argparse.ArgumentParser:

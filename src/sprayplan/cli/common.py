@@ -85,7 +85,14 @@ def add_mission_options(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=1.0,
         metavar="SECONDS",
-        help="hold at sprayed turns sharper than 30 deg so corners are not cut (0: fly through)",
+        help="seconds held at corners the flight must not cut, whole seconds on ArduPilot (0: fly through)",
+    )
+    parser.add_argument(
+        "--hold-at",
+        choices=["needed", "sharp"],
+        default="needed",
+        help="hold where the flight would otherwise lose coverage (default), or at every sprayed turn "
+        "sharper than 30 deg",
     )
 
 
@@ -97,14 +104,18 @@ def mission_options(args: argparse.Namespace):
         actuator=args.actuator,
         end_action=args.end_action,
         corner_hold=args.corner_hold,
+        hold_at=args.hold_at,
     )
 
 
-def format_figures(figures: Figures) -> str:
-    """The judge's figures as a small aligned table."""
+def format_figures(figures: Figures, flown_time: float | None = None) -> str:
+    """The judge's figures as a small aligned table; ``flown_time`` (s) is the ArduCopter
+    model's time of the mission as written, shown first."""
+    times = [("flight time (ArduCopter model)", f"{flown_time:.0f} s")] if flown_time is not None else []
     rows = [
         ("path length", f"{figures.path_length_m:.1f} m"),
-        ("flight time (model)", f"{figures.flight_time_s:.0f} s"),
+        *times,
+        ("flight time (planning model)", f"{figures.flight_time_s:.0f} s"),
         ("turns", f"{figures.turns}"),
         ("coverage of field", f"{figures.coverage_field:.4f}"),
         ("reachable coverage", f"{figures.coverage_reachable:.4f}"),
@@ -126,26 +137,32 @@ def describe_footprint(result) -> str:
     )
 
 
-def autopilot_report(result, options, spray_speed_min: float) -> str:
-    """What the autopilot model says the drone really achieves, and the advice it gives."""
-    from ..vehicle.autopilot import AutopilotModel, corner_stops, flown_figures, recommend_spray_speed_min
+def flown(result, options, spray_speed_min: float):
+    """The ArduCopter model's flight of the mission as written (its holds), and the
+    ``SPRAY_SPEED_MIN`` advice: ``(figures, holds, advice m/s, advised figures)``."""
+    from ..evaluate.flown import flown_figures, recommend_spray_speed_min
+    from ..vehicle.autopilot import AutopilotModel
+    from ..vehicle.mission import mission_holds
 
-    stops = corner_stops(result, options.corner_hold_turn) if options.corner_hold > 0 else None
+    holds = mission_holds(result, options)
     model = AutopilotModel(spray_speed_min=spray_speed_min)
-    flown = flown_figures(result, model=model, stops=stops, hold=options.corner_hold)
-    advice, advised = recommend_spray_speed_min(result, model=model, stops=stops, hold=options.corner_hold)
+    figures = flown_figures(result, model=model, holds=holds)
+    advice, advised = recommend_spray_speed_min(result, model=model, holds=holds)
+    return figures, holds, advice, advised
+
+
+def autopilot_report(result, options, spray_speed_min: float, report=None) -> str:
+    """What the ArduCopter model (calibrated on SITL) says the drone really achieves, and
+    the advice it gives; ``report`` is :func:`flown`'s answer when already computed."""
+    figures, holds, advice, advised = report or flown(result, options, spray_speed_min)
+    held = int(np.count_nonzero(holds))
     lines = [
-        "autopilot model (corners rounded, sprayer off below "
+        "ArduCopter model (S-curve legs, blended corners, sprayer off below "
         f"SPRAY_SPEED_MIN = {spray_speed_min * 100:.0f} cm/s)" + (" of mission 1:" if result.pieces else ":"),
-        f"  flown reachable coverage {flown.coverage_reachable:.4f}, coverage of field "
-        f"{flown.coverage_field:.4f}, flight time {flown.flight_time_s:.0f} s, "
-        f"pump paused over {flown.pump_paused_m:.1f} m",
+        f"  flown reachable coverage {figures.coverage_reachable:.4f}, coverage of field "
+        f"{figures.coverage_field:.4f}, flight time {figures.flight_time_s:.0f} s, "
+        f"pump paused over {figures.pump_paused_m:.1f} m, {held} corner hold{'' if held == 1 else 's'}",
         f"  advice: SPRAY_SPEED_MIN = {advice * 100:.0f} cm/s (flown reachable coverage "
-        f"{advised.coverage_reachable:.4f})"
-        + (
-            ""
-            if options.corner_hold > 0
-            else "; --corner-hold 1 stops on sharp corners instead of cutting them"
-        ),
+        f"{advised.coverage_reachable:.4f}), WP_YAW_BEHAVIOR = 0 when the heading is held",
     ]
     return "\n".join(lines)

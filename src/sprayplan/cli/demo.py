@@ -11,7 +11,7 @@ import numpy as np
 from ..api import DEFAULT_METHOD, plan
 from ..evaluate import evaluate
 from ..planners import available
-from .common import autopilot_report, describe_footprint, format_figures
+from .common import autopilot_report, describe_footprint, flown, format_figures
 
 
 def add_parser(commands) -> None:
@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
             plaza.append(feature)
     write_text(out / "plaza.geojson", json.dumps({"type": "FeatureCollection", "features": plaza}) + "\n")
     files += ["court.geojson", "hectare.geojson", "plaza.geojson"]
-    table = format_figures(figures)
+    report = flown(result, options, 1.0)
+    table = format_figures(figures, report[0].flight_time_s)
     summary = (
         f"# sprayplan demo: {field.name}\n\n"
         f"- field: {demo.COURT_LENGTH_M:g} m x {demo.COURT_WIDTH_M:g} m centred on "
@@ -77,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         f"{demo.ALTITUDE_M:g} m: footprint radius {radius:.3f} m\n"
         f"- method: {result.method}, speed {demo.SPEED_MPS:g} m/s"
         + ("" if result.footprint.is_circle else f"; {describe_footprint(result)}")
-        + f"\n\n```\n{table}\n{autopilot_report(result, options, 1.0)}\n```\n"
+        + f"\n\n```\n{table}\n{autopilot_report(result, options, 1.0, report)}\n```\n"
     )
     write_text(out / "summary.md", summary)
     print(summary.rstrip())

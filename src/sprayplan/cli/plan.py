@@ -15,6 +15,7 @@ from .common import (
     add_mission_options,
     autopilot_report,
     describe_footprint,
+    flown,
     footprint_keywords,
     format_figures,
     latlon,
@@ -86,6 +87,13 @@ def add_parser(commands) -> None:
         "--corner-altitude", type=float, metavar="H_MIN", help="spray: drop to H_MIN at sharp corners"
     )
     p.add_argument("--completion", choices=["ring", "dry-walk"], help="spray: how the frontier is covered")
+    p.add_argument(
+        "--arc-tolerance",
+        type=float,
+        metavar="M",
+        help="spray, pieces: how far outside an arc round an obstacle its fewer, longer legs may pass "
+        "(default 0.1 m; 0 flies every chord)",
+    )
     p.add_argument("--png", help="also draw the plan to this PNG")
     p.set_defaults(run=run)
 
@@ -98,6 +106,10 @@ def planner_options(args: argparse.Namespace) -> dict:
         options["completion"] = args.completion
     if options and args.method != "spray":
         raise InputError(f"--corner-altitude and --completion belong to method 'spray', not {args.method!r}")
+    if getattr(args, "arc_tolerance", None) is not None:
+        if args.method not in ("spray", "pieces"):
+            raise InputError(f"--arc-tolerance belongs to methods 'spray' and 'pieces', not {args.method!r}")
+        options["arc_tolerance"] = args.arc_tolerance
     return options
 
 
@@ -185,11 +197,12 @@ def run(args: argparse.Namespace) -> int:
         print(describe_footprint(result))
     for note in result.notes:
         print(f"note: {note}")
-    print(format_figures(figures))
+    report = None if result.hover else flown(result, options, args.spray_speed_min)
+    print(format_figures(figures, None if report is None else report[0].flight_time_s))
     if result.sorties:
         print(format_sorties(result))
-    if not result.hover:
-        print(autopilot_report(result, options, args.spray_speed_min))
+    if report is not None:
+        print(autopilot_report(result, options, args.spray_speed_min, report))
     print(
         "wrote " + ", ".join(map(str, written))
         if written

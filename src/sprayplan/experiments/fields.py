@@ -74,6 +74,10 @@ def catalogue(seed: int = 6, random_fields: int = 6) -> list[TestField]:
         TestField("courtyard with fountain", _with_holes(box(0, 0, 40, 40), [fountain])),
         TestField("court with obstacle", _with_holes(box(0, 0, 28, 15), [box(12.5, 6, 15.5, 9)])),
         TestField("plaza with planters", _with_holes(box(0, 0, 80, 60), planters)),
+        TestField(
+            "plaza with two planters",
+            _with_holes(box(0, 0, 80, 50), [box(18, 15, 28, 21), box(50, 28, 60, 34)]),
+        ),
         TestField("field with pylon", _with_holes(box(0, 0, 100, 60), [box(58, 28, 62, 32)])),
         TestField("field with no-spray strip", box(0, 0, 60, 40), (box(0, 18, 60, 24),)),
         TestField(

@@ -102,12 +102,16 @@ def _straightened(points: np.ndarray) -> np.ndarray:
     return points[np.concatenate([[True], ~straight, [True]])]
 
 
-def _swept(run: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
+def _swept(run: BaseGeometry, footprint: GroundFootprint, tolerance: float = 0.0) -> BaseGeometry:
     """Footprint swept along one run: the union of the footprint swept along each of its
     segments, which is the Minkowski sum exactly. GEOS's buffer of a whole polyline is not
     trusted: GEOS 3.14 has been seen to fill the inside of an all but closed headland ring
     (wetting an obstacle there), to drop 10 m² beside a route that retraces a frontier
-    stretch, and to return invalid shapes for lawnmower turns."""
+    stretch, and to return invalid shapes for lawnmower turns. With ``tolerance`` (m) the
+    run is first simplified (Douglas-Peucker): a sampled track of thousands of points is
+    swept as the few hundred that stay within ``tolerance`` of it."""
+    if tolerance > 0:
+        run = shapely.simplify(run, tolerance, preserve_topology=False)
     coords = shapely.get_coordinates(run)
     moves = np.linalg.norm(np.diff(coords, axis=0), axis=1) > 1e-12
     if not moves.any():
@@ -140,8 +144,10 @@ def sprayed_region(
     footprint: float | GroundFootprint,
     altitudes: np.ndarray | None = None,
     nominal_altitude: float | None = None,
+    tolerance: float = 0.0,
 ) -> BaseGeometry:
-    """Ground wetted by the footprint swept along the sprayed segments."""
+    """Ground wetted by the footprint swept along the sprayed segments (each sprayed run
+    within ``tolerance`` metres, see :func:`_swept`; exactly by default)."""
     waypoints = np.asarray(waypoints, float)
     footprint = as_footprint(footprint)
     flags = np.asarray(spray, bool)
@@ -150,7 +156,7 @@ def sprayed_region(
     for a, b in _runs(flags, seg_alt):
         run = as_line(waypoints[a : b + 1])
         scaled = footprint if seg_alt is None else footprint.at_altitude(seg_alt[a], nominal_altitude)
-        shapes.append(_swept(run, scaled))
+        shapes.append(_swept(run, scaled, tolerance))
     return shapely.union_all(shapes) if shapes else Polygon()
 
 

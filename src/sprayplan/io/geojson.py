@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -53,9 +54,9 @@ def _members(node: dict, key: str, source: str, kind: str) -> list:
     return value
 
 
-def _shapes(node: object, source: str) -> list[tuple[list, str, str]]:
+def _shapes(node: object, source: str) -> list[tuple[list, str, str, tuple | None]]:
     """Every Polygon and MultiPolygon in a GeoJSON object: its polygons' coordinate arrays,
-    with its feature's name and role (see :data:`ROLES`)."""
+    with its feature's name, role (see :data:`ROLES`) and the origin a plan's field carries."""
     if not isinstance(node, dict):
         raise InputError(f"{source}: expected a GeoJSON object, got {short(node)}")
     if "type" not in node:
@@ -83,18 +84,27 @@ def _shapes(node: object, source: str) -> list[tuple[list, str, str]]:
                 f"{source}: feature {name!r} has role {role!r}; use one of {', '.join(sorted(ROLES))} "
                 "(or no role for the field)"
             )
-        return [(polygons, name, ROLES[role]) for polygons, _, _ in shapes]
+        origin = _origin(properties.get("origin_latlon"), source)
+        return [(polygons, name, ROLES[role], origin) for polygons, *_ in shapes]
     if kind == "Polygon":
-        return [([_members(node, "coordinates", source, kind)], "field", "field")]
+        return [([_members(node, "coordinates", source, kind)], "field", "field", None)]
     if kind == "MultiPolygon":
         polygons = _members(node, "coordinates", source, kind)
-        return [(polygons, "field", "field")] if polygons else []
+        return [(polygons, "field", "field", None)] if polygons else []
     if kind == "GeometryCollection":
         found = []
         for geometry in _members(node, "geometries", source, kind):
             found.extend(_shapes(geometry, source))
         return found
     return []
+
+
+def _origin(value: object, source: str) -> tuple[float, float] | None:
+    """The ``origin_latlon`` a plan's field feature carries (the frame it was planned in)."""
+    if value is None:
+        return None
+    lat, lon = number_pair(value, f"{source}: origin_latlon", "lat, lon")
+    return checked_latlon(lat, lon, f"{source}: origin_latlon")
 
 
 def _document(path: Path) -> object:
@@ -128,19 +138,19 @@ def read_field(path: Path) -> FieldShape:
             "time, so keep one per file (a field in several parts is one MultiPolygon; mark "
             "obstacles and no-spray zones with a 'role' property)"
         )
-    polygons, name, _ = fields[0]
+    polygons, name, _, origin = fields[0]
     rings = [_rings(coordinates, source) for coordinates in polygons]
     holes = [*(hole for polygon in rings for hole in polygon[1:]), *_outer_rings(shapes, source, "hole")]
     zones = tuple(_outer_rings(shapes, source, "no-spray"))
     parts = tuple(polygon[0] for polygon in rings[1:])
-    return FieldShape(rings[0][0], tuple(holes), name, source, no_spray=zones, parts=parts)
+    return FieldShape(rings[0][0], tuple(holes), name, source, no_spray=zones, parts=parts, origin=origin)
 
 
 def _outer_rings(shapes: list, source: str, role: str | None = None) -> list[np.ndarray]:
     """The outer ring of every polygon of the ``shapes`` of ``role`` (``None``: any)."""
     return [
         _rings(coordinates, source)[0]
-        for polygons, _, shape_role in shapes
+        for polygons, _, shape_role, _ in shapes
         if role is None or shape_role == role
         for coordinates in polygons
     ]
@@ -225,6 +235,8 @@ def plan_to_geojson(plan: Plan, figures: Figures | None = None) -> dict:
     field, and for every mission its path (with spray flags and, on the first, the plan's
     figures as properties), start and end."""
     features = [_polygon_feature(plan, plan.field.polygon, "field")]
+    origin = plan.field.origin
+    features[0]["properties"]["origin_latlon"] = [origin.lat, origin.lon]
     features += [_polygon_feature(plan, zone, "no-spray") for zone in plan.field.no_spray]
     eroded = erode(plan.field.polygon, plan.footprint)
     if not eroded.is_empty:
@@ -237,6 +249,66 @@ def plan_to_geojson(plan: Plan, figures: Figures | None = None) -> dict:
 def write_plan(plan: Plan, path: str | Path, figures: Figures | None = None) -> Path:
     """Write the plan as GeoJSON, atomically."""
     return write_text(path, json.dumps(plan_to_geojson(plan, figures), indent=1) + "\n")
+
+
+def read_plan(path: str | Path) -> Plan:
+    """A plan as :func:`write_plan` wrote it: its field (in the frame it was planned in),
+    every mission's path, spray flags, altitudes, footprint and speed (its pieces after the
+    first). Figures are not read: the judge computes them again."""
+    from ..core.plan import Plan
+    from ..geometry.footprint import GroundFootprint
+    from .shape import field_from_shape
+
+    source = str(path)
+    document = _document(Path(path))
+    field = field_from_shape(read_field(Path(path)))
+    features = document.get("features", []) if isinstance(document, dict) else []
+    paths = [
+        f
+        for f in features
+        if isinstance(f, dict)
+        and isinstance(f.get("properties"), dict)
+        and f["properties"].get("role") == "path"
+    ]
+    if not paths:
+        raise InputError(
+            f"{source}: no path in the file; give a plan written by 'sprayplan plan -o PLAN.geojson'"
+        )
+    missions = []
+    for feature in sorted(paths, key=lambda f: f["properties"].get("mission", 1)):
+        properties = feature["properties"]
+        coordinates = (feature.get("geometry") or {}).get("coordinates")
+        if not isinstance(coordinates, list) or len(coordinates) < 2:
+            raise InputError(f"{source}: a path needs at least two positions")
+        latlon = np.array([number_pair(c, f"{source}: path", "lon, lat")[::-1] for c in coordinates])
+        try:
+            spray = np.array(properties["spray"], bool)
+            altitudes = np.array(properties["altitudes_m"], float)
+            shape = properties["footprint"]
+            heading = shape["heading_deg_enu"]
+            footprint = GroundFootprint(
+                float(shape["semi_x_m"]),
+                float(shape["semi_y_m"]),
+                0.0 if heading is None else math.radians(heading),
+            )
+            missions.append(
+                Plan(
+                    field.to_local(latlon),
+                    spray,
+                    field,
+                    float(properties["radius_m"]),
+                    float(properties["altitude_m"]),
+                    float(properties["speed_mps"]),
+                    str(properties["method"]),
+                    tuple(properties.get("notes", ())),
+                    footprint=footprint,
+                    altitudes=altitudes,
+                )
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"{source}: the path's properties are incomplete or malformed ({exc})") from None
+    first, *rest = missions
+    return replace(first, pieces=tuple(rest))
 
 
 def field_to_geojson(latlon: np.ndarray, name: str = "field") -> dict:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..core.field import Field
 from ..errors import FieldError, InputError
-from ..geometry.geodesy import check_latlon
+from ..geometry.geodesy import GeodeticPoint, check_latlon
 
 
 @dataclass(frozen=True)
@@ -24,6 +24,7 @@ class FieldShape:
     extras: dict = field(default_factory=dict)
     no_spray: tuple[np.ndarray, ...] = ()
     parts: tuple[np.ndarray, ...] = ()
+    origin: tuple[float, float] | None = None  # (lat, lon) of the local frame, when the file says
 
 
 def short(value: object, limit: int = 60) -> str:
@@ -59,6 +60,7 @@ def field_from_shape(shape: FieldShape, no_spray: tuple[np.ndarray, ...] = ()) -
     try:
         return Field.from_geodetic(
             shape.exterior,
+            origin=None if shape.origin is None else GeodeticPoint(*shape.origin),
             name=shape.name,
             holes=shape.holes,
             no_spray=[*shape.no_spray, *no_spray],

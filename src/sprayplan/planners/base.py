@@ -51,19 +51,32 @@ Planner = Callable[[PlanRequest], Route]
 
 _REGISTRY: dict[str, Planner] = {}
 _CONVEX_ONLY: set[str] = set()
+_OPTIONS: dict[str, tuple[str, ...]] = {}
 
 
-def register(name: str, convex_only: bool = False) -> Callable[[Planner], Planner]:
-    """Class the decorated function as the planner called ``name``; ``convex_only``
-    planners are given convex fields without holes or no-spray zones only."""
+def register(
+    name: str, convex_only: bool = False, options: tuple[str, ...] = ()
+) -> Callable[[Planner], Planner]:
+    """Class the decorated function as the planner called ``name``, which takes the keyword
+    ``options`` named; ``convex_only`` planners are given convex fields without holes or
+    no-spray zones only."""
 
     def decorate(function: Planner) -> Planner:
         _REGISTRY[name] = function
+        _OPTIONS[name] = options
         if convex_only:
             _CONVEX_ONLY.add(name)
         return function
 
     return decorate
+
+
+def check_options(name: str, given: dict) -> None:
+    """Refuse options the planner ``name`` does not take, naming those it does."""
+    unknown = sorted(set(given) - set(_OPTIONS.get(name, ())))
+    if unknown:
+        takes = ", ".join(_OPTIONS.get(name, ())) or "none"
+        raise InputError(f"the {name} planner takes no option {', '.join(unknown)}; its options: {takes}")
 
 
 def needs_convex(name: str) -> bool:

@@ -43,6 +43,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
 from ..errors import FootprintTooLargeError, InputError
+from ..geometry.arcs import simplify_arcs
 from ..geometry.decompose import is_monotone, monotone_cells
 from ..geometry.footprint import GroundFootprint, apply, apply_points
 from ..geometry.paths import ShortestPaths
@@ -508,6 +509,13 @@ def _parts_inside(segment: BaseGeometry, inside: BaseGeometry) -> list[tuple[np.
 
 
 ROUTES = {"cells": cells_routes, "pieces": pieces_routes}
+ARC_TOLERANCE_M = 0.1
+"""How far (m) outside an arc of the eroded boundary its fewer, longer legs may pass by
+default: below the autopilot's tracking error, so the footprint loses nothing that matters."""
+ARC_LEG_M = 1.0
+"""Legs up to this long (m, in the plane) count as chords of an arc."""
+ARC_SLACK_M = 1e-6
+"""Relative slack (x radius) on the regions the simplified legs must lie in, for rounding."""
 DESIGNS = ("best", *ROUTES)
 """``best`` tries both route designs and keeps the faster (see :func:`plan_general`)."""
 
@@ -588,14 +596,22 @@ def _best(
     end: np.ndarray,
     vehicle: Vehicle,
     altitude: float,
+    arc_tolerance: float,
 ) -> tuple[float, float, np.ndarray, np.ndarray, dict]:
     """The fastest route of one piece (as :func:`~.common.pick_route` picks),
-    with its time (s) and length (m) on the ground."""
+    with its time (s) and length (m) on the ground; its arcs flown as fewer legs
+    (:func:`~sprayplan.geometry.arcs.simplify_arcs`, within ``arc_tolerance`` metres)."""
     s_in, e_in = _inside_point(piece.free, start), _inside_point(piece.free, end)
     found = []
     designs = list(ROUTES) if design == "best" else [design]
     routes = (route for name in designs for route in ROUTES[name](piece, s_in, e_in, plane.angles))
+    spraying = shapely.buffer(piece.spray, ARC_SLACK_M * plane.radius, quad_segs=2)
+    flying = shapely.buffer(piece.free, ARC_SLACK_M * plane.radius, quad_segs=2)
     for points, spray, details in routes:
+        if arc_tolerance > 0:
+            points, spray, _ = simplify_arcs(
+                points, spray, np.zeros(len(points)), arc_tolerance, spraying, flying, short=ARC_LEG_M
+            )
         if not np.array_equal(s_in, start):
             points, spray = np.vstack([start, points]), np.concatenate([[False], spray])
         if not np.array_equal(e_in, end):
@@ -605,12 +621,15 @@ def _best(
     return pick_route(found)
 
 
-def plan_general(request: PlanRequest, design: str = "best") -> Route:
+def plan_general(request: PlanRequest, design: str = "best", arc_tolerance: float = ARC_TOLERANCE_M) -> Route:
     """Coverage of any field by the ring-and-cells design or the ``pieces`` alternative,
     whichever flies faster (``design`` forces one); pieces of the free region the start
-    cannot reach come back as ``Route.pieces``."""
+    cannot reach come back as ``Route.pieces``. Arcs round obstacles and reflex corners are
+    flown as fewer, longer legs within ``arc_tolerance`` metres outside them (0: as drawn)."""
     if design not in DESIGNS:
         raise InputError(f"design must be one of {', '.join(DESIGNS)}, got {design!r}")
+    if not (math.isfinite(arc_tolerance) and arc_tolerance >= 0):
+        raise InputError(f"arc tolerance must be a number of metres >= 0, got {arc_tolerance!r}")
     footprint = request.footprint or GroundFootprint.circle(request.radius)
     best = None
     for plane in _planes(request, footprint):
@@ -621,12 +640,15 @@ def plan_general(request: PlanRequest, design: str = "best") -> Route:
             continue
         s, e = apply_points(plane.to_plane, np.vstack([request.start, request.end]))
         home = int(np.argmin([p.free.distance(Point(s)) for p in pieces]))
-        main = _best(pieces[home], design, plane, s, e, request.vehicle, request.altitude)
+        tolerance = arc_tolerance * plane.radius / request.radius  # metres in the plane
+        main = _best(pieces[home], design, plane, s, e, request.vehicle, request.altitude, tolerance)
         others = []
         for k, piece in enumerate(pieces):
             if k != home:
                 entry = _inside_point(piece.free, s)
-                others.append(_best(piece, design, plane, entry, entry, request.vehicle, request.altitude))
+                others.append(
+                    _best(piece, design, plane, entry, entry, request.vehicle, request.altitude, tolerance)
+                )
         total = main[0] + sum(o[0] for o in others)
         if best is None or total < best[0]:
             best = (total, plane, main, others)

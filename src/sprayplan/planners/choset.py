@@ -31,7 +31,7 @@ def choset_offsets(v_min: float, v_max: float, radius: float) -> np.ndarray:
     return np.clip(offsets, v_min + inset, v_max - inset)
 
 
-@register("choset", convex_only=True)
+@register("choset", convex_only=True, options=("choset_angle",))
 def plan_choset(request: PlanRequest) -> Route:
     radius = request.radius
     vertices = request.field.vertices

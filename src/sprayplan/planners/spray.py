@@ -56,7 +56,7 @@ from ..geometry.ring import Ring
 from ..geometry.sweep import SweepFrame, even_counts, even_covering_lines, frontier_body, spaced_offsets
 from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_time
 from .base import PlanRequest, Route, register
-from .cells import plan_general
+from .cells import ARC_TOLERANCE_M, plan_general
 from .common import TIME_TOLERANCE, Pass, passes, pick_route, sweep_variants
 from .paper import ShortestFrontierRoute
 
@@ -497,7 +497,7 @@ def _plane(footprint: GroundFootprint, line_angle: float) -> Plane:
     return Plane(t, np.linalg.inv(t), oriented.inscribed_radius, oriented.heading)
 
 
-@register("spray")
+@register("spray", options=("completion", "corner_altitude", "corner_min_area", "design", "arc_tolerance"))
 def plan_spray(request: PlanRequest) -> Route:
     """Complete, safe and short coverage (see the module's text); fields that are not convex
     or have holes or no-spray zones go to :func:`.cells.plan_general`."""
@@ -523,7 +523,11 @@ def plan_spray(request: PlanRequest) -> Route:
                 "completion dry-walk and corner finishing work on convex fields only; this field is "
                 "not convex or has holes or no-spray zones"
             )
-        return plan_general(request, str(options.pop("design", "best")))
+        return plan_general(
+            request,
+            str(options.pop("design", "best")),
+            _metres(options.pop("arc_tolerance", ARC_TOLERANCE_M)),
+        )
     field = request.field.polygon
     routes = ring_routes if completion == "ring" else dry_walk_routes
 
@@ -627,8 +631,16 @@ def _real_angle(plane: Plane, angle: float) -> float:
     return math.atan2(d[1], d[0]) % math.pi
 
 
-@register("pieces")
+@register("pieces", options=("arc_tolerance",))
 def plan_pieces(request: PlanRequest) -> Route:
     """The simpler alternative for any field: headland rings, then lines of one direction
     across the whole field, their pieces flown in sweep order (see :mod:`.cells`)."""
-    return plan_general(request, "pieces")
+    options = dict(request.options)
+    return plan_general(request, "pieces", _metres(options.pop("arc_tolerance", ARC_TOLERANCE_M)))
+
+
+def _metres(value: object) -> float:
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"arc tolerance must be a number of metres, got {value!r}") from None

@@ -41,7 +41,7 @@ def strip_extents(vertices: np.ndarray, frame, offsets: np.ndarray, spacing: flo
     return u_lo, u_hi
 
 
-@register("torres", convex_only=True)
+@register("torres", convex_only=True, options=("overlap",))
 def plan_torres(request: PlanRequest) -> Route:
     overlap = float(request.options.get("overlap", 0.0))
     if not 0.0 <= overlap < 1.0:

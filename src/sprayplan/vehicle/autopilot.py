@@ -1,54 +1,136 @@
-"""What an autopilot really flies: rounded corners, a speed profile through them, and the
-sprayer's own on/off logic (metres, seconds, radians).
+"""What ArduCopter really flies: S-curve legs, blended corners, holds, take-off and landing,
+and the sprayer's own on/off logic (metres, seconds; ENU).
 
-ArduCopter flies a waypoint mission without stopping at gentle corners: it turns on an arc
-that cuts each corner, at a speed its lateral acceleration allows, and slows to a halt
-where the path reverses. Flown in SITL at 2 m/s, a mission rounds corners by about 0.5 m.
-Its sprayer (``AC_Sprayer``) pumps in proportion to ground speed and only above
-``SPRAY_SPEED_MIN``: it stops after more than 1 s below it and starts again after 0.1 s
-above it, so it pauses in tight turns.
+The model follows ArduCopter's waypoint navigation (``AC_WPNav`` with ``AP_Math/SCurve``,
+4.1 and later):
 
-The model: at every vertex sharper than the vehicle's turn threshold the path is replaced
-by the arc tangent to both legs whose radius is the smaller of ``speed^2 /
-lateral_acceleration`` (a turn at cruise speed) and the radius that cuts the corner by
-``corner_cut`` (sharp turns are flown tighter and slower), and no larger than half of
-either leg allows; on the arc the speed is ``sqrt(lateral_acceleration x radius)``. Where
-the altitude changes the vehicle stops and climbs. A forward and a backward pass limit the
-speed by ``acceleration``. The pump follows ``AC_Sprayer``'s rule on that speed profile,
-gated by the mission's sprayer commands. Tracking error (about 0.4 m in SITL) is not
-simulated; it belongs in the planning margin.
+- each leg is a jerk-limited S-curve from rest to rest (:mod:`sprayplan.vehicle.scurve`),
+  at the mission's speed and ``WPNAV_ACCEL``, ``WPNAV_JERK``, with the snap set by
+  ``ATC_INPUT_TC``; a climb or descent on a leg is limited by ``WPNAV_SPEED_UP``,
+  ``WPNAV_SPEED_DN`` and ``WPNAV_ACCEL_Z``;
+- at a waypoint without a hold, the next leg starts while the current one is still braking,
+  the two profiles added up (which rounds the corner), at the first moment when the turn's
+  mid point would lie within ``WPNAV_RADIUS`` of the waypoint, slower than either leg's top
+  speed and with a horizontal acceleration below the corner acceleration
+  (``WPNAV_ACCEL_C``, twice ``WPNAV_ACCEL`` when 0); otherwise the vehicle stops there;
+- a waypoint with a hold (``param1``, whole seconds) is reached at rest and left after
+  the hold; a ``DO_`` command after a waypoint runs when that waypoint is complete. Coming
+  to rest, the vehicle overshoots its target along the approach by ``stop_overshoot`` times
+  the approach leg's top speed (SITL: 0.13 m at 2 m/s, 0.3 m at 4 m/s) and settles back; a
+  mission therefore stops that much short of each held corner and then steps onto it
+  (:func:`mission_path`), so that the vehicle rests on the corner and leaves from it, and
+  so at the landing point when the last leg sprays;
+- a leg that starts from rest starts late: the vehicle settles after stopping, and
+  ``AC_WPNav`` slows its target while the vehicle lags it (its tracking-time scale, filtered
+  over ``WPNAV_ACCEL / WPNAV_JERK`` seconds), most after a reversal, whose residual motion
+  points backwards along the new leg. The delay, ``restart_delay + reversal_delay x ((1 -
+  cos turn) / 2)^4``, is fitted to SITL flights;
+- take-off (``NAV_TAKEOFF``) spools up, slews the throttle until the vehicle lifts off, and
+  climbs at ``WPNAV_SPEED_UP``; landing (``NAV_LAND``) descends at ``LAND_SPEED`` and
+  disarms after touch-down. The times the autopilot spends before lifting off and after
+  touching down are measured in SITL (``benchmarks/sitl_calibration.py``);
+- the sprayer (``AC_Sprayer``) pumps only while the mission has it on and the ground speed
+  is above ``SPRAY_SPEED_MIN``: it stops after more than 1 s below it and starts again
+  after 0.1 s above it.
+
+Across the track, the vehicle follows its navigation target as ArduCopter's position
+controller makes it: position and velocity feedback (``PSC_POSXY_P``, ``PSC_VELXY_P``)
+with the target's velocity and acceleration fed forward, the acceleration answering with
+a lag (the lean it needs takes ``tracking_lag`` seconds, fitted to SITL), so it swings a
+little wide of its target in a blended corner; along the track ``AC_WPNav`` keeps the
+target with the vehicle (its tracking-time scale), so the vehicle is taken to be where the
+target is. GNSS error is not modelled; it belongs in the planning margin. Parameters take
+ArduCopter's defaults and can be read from a parameter file (:meth:`AutopilotModel.from_params`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from functools import lru_cache
 
 import numpy as np
-import shapely
 
 from ..core.plan import Plan
-from ..geometry.coverage import robust, sprayed_region
-from ..geometry.footprint import reachable
+from ..core.track import Track
+from ..errors import InputError
 from .flight import Vehicle
+from .scurve import Limits, Profile, profile, snap_limit
+
+TICK_S = 0.0025
+"""ArduCopter's navigation loop period (400 Hz): the corner test runs once per tick."""
+MAX_SAMPLES = 200_000
+"""At most this many samples per flight: past about 3 hours of flight the sampling interval
+grows beyond :attr:`AutopilotModel.step` (bounded work on a 100 km² field)."""
+
+PARAMETERS = {
+    "WPNAV_ACCEL": ("wpnav_accel", 0.01),
+    "WPNAV_ACCEL_C": ("wpnav_accel_c", 0.01),
+    "WPNAV_JERK": ("wpnav_jerk", 1.0),
+    "WPNAV_RADIUS": ("wpnav_radius", 0.01),
+    "WPNAV_SPEED_UP": ("wpnav_speed_up", 0.01),
+    "WPNAV_SPEED_DN": ("wpnav_speed_dn", 0.01),
+    "WPNAV_ACCEL_Z": ("wpnav_accel_z", 0.01),
+    "ATC_INPUT_TC": ("input_tc", 1.0),
+    "PSC_POSXY_P": ("psc_posxy_p", 1.0),
+    "PSC_VELXY_P": ("psc_velxy_p", 1.0),
+    "LAND_SPEED": ("land_speed", 0.01),
+    "SPRAY_SPEED_MIN": ("spray_speed_min", 0.01),
+}
+"""ArduCopter parameters the model reads, with the factor from their units to SI."""
 
 
 @dataclass(frozen=True)
 class AutopilotModel:
-    """Waypoint-following and sprayer behaviour; metres, seconds, m/s, m/s^2."""
+    """ArduCopter's navigation and sprayer settings (SI units; ArduCopter's defaults) and
+    the times measured in SITL around take-off and landing."""
 
-    corner_cut: float = 0.5
-    lateral_acceleration: float = 3.3  # makes a 90-degree turn at 2 m/s cut 0.5 m, as in SITL
+    wpnav_accel: float = 2.5
+    wpnav_accel_c: float = 0.0  # 0: twice wpnav_accel
+    wpnav_jerk: float = 1.0
+    wpnav_radius: float = 2.0
+    wpnav_speed_up: float = 2.5
+    wpnav_speed_dn: float = 1.5
+    wpnav_accel_z: float = 1.0
+    input_tc: float = 0.15
+    land_speed: float = 0.5
     spray_speed_min: float = 1.0  # SPRAY_SPEED_MIN / 100
     shut_off_delay: float = 1.0
     turn_on_delay: float = 0.1
-    step: float = 0.05  # sampling step along the flown path (m)
+    takeoff_delay: float = 3.2  # MISSION_START to lift-off (spool-up, TKOFF_SLEW_TIME), SITL
+    landing_delay: float = 2.6  # touch-down to disarmed (land detector), SITL
+    psc_posxy_p: float = 1.0
+    psc_velxy_p: float = 2.0
+    tracking_lag: float = 0.2  # s, the acceleration's lag behind its command, SITL
+    stop_overshoot: float = 0.06  # s: overshoot of a held stop per m/s of approach speed, SITL
+    restart_delay: float = 0.09  # every start from rest after a stop (s), SITL
+    reversal_delay: float = 0.99  # more for a start back the way it came (s, x ((1 - cos turn) / 2)^4), SITL
+    step: float = 0.05  # sampling interval of the flight (s)
+
+    @classmethod
+    def from_params(cls, values: dict[str, float], **overrides) -> AutopilotModel:
+        """The model for a vehicle's parameters (ArduPilot names and units, as in a
+        Mission Planner ``.param`` file, which lists every parameter: those the model does
+        not use are passed over), with ``overrides`` of the model's own fields."""
+        unknown = sorted(set(overrides) - {field.name for field in fields(cls)})
+        if unknown:
+            raise InputError(f"the autopilot model has no setting {', '.join(unknown)}")
+        settings = {
+            name: float(values[key]) * scale for key, (name, scale) in PARAMETERS.items() if key in values
+        }
+        return cls(**{**settings, **overrides})
+
+    @property
+    def corner_acceleration(self) -> float:
+        return self.wpnav_accel_c if self.wpnav_accel_c > 0 else 2.0 * self.wpnav_accel
 
 
 @dataclass(frozen=True)
 class FlownPath:
-    """Samples along the flown path: positions ``(M, 2)``, altitude, ground speed (m/s),
-    time (s), whether the mission commands the sprayer and whether the pump runs."""
+    """Samples of the flight from ``MISSION_START`` to disarming: positions ``(M, 2)`` (m,
+    ENU), altitude (m), ground speed (m/s), time (s), whether the mission commands the
+    sprayer and whether the pump runs; the largest distance by which the path passes a
+    waypoint (m), and when each plan waypoint was complete (s)."""
 
     points: np.ndarray
     altitudes: np.ndarray
@@ -57,35 +139,15 @@ class FlownPath:
     commanded: np.ndarray
     pumping: np.ndarray
     corner_cut: float
+    reached: np.ndarray
 
+    @property
+    def track(self) -> Track:
+        return Track(self.time, self.points, self.altitudes, self.pumping)
 
-@dataclass(frozen=True)
-class FlownFigures:
-    """Coverage the drone really achieves, beside the geometric plan's."""
-
-    flight_time_s: float
-    coverage_field: float
-    coverage_reachable: float
-    pump_paused_m: float  # sprayer commanded on but the pump stopped (m of path)
-    pauses: int
-    max_corner_cut_m: float
-
-
-def _arc(vertex: np.ndarray, before: np.ndarray, after: np.ndarray, radius: float, samples: int):
-    """Points of the arc of ``radius`` tangent to the legs ``before -> vertex -> after``."""
-    a = (before - vertex) / np.hypot(*(before - vertex))
-    b = (after - vertex) / np.hypot(*(after - vertex))
-    half = math.acos(float(np.clip(a @ b, -1.0, 1.0))) / 2.0  # half the angle between the legs
-    tangent = radius / math.tan(half)
-    bisector = (a + b) / np.hypot(*(a + b))
-    centre = vertex + bisector * radius / math.sin(half)
-    start = vertex + a * tangent
-    end = vertex + b * tangent
-    s0 = math.atan2(*(start - centre)[::-1])
-    s1 = math.atan2(*(end - centre)[::-1])
-    sweep = (s1 - s0 + math.pi) % (2 * math.pi) - math.pi
-    angles = s0 + sweep * np.linspace(0.0, 1.0, samples)
-    return centre + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    def with_pump(self, model: AutopilotModel) -> FlownPath:
+        """The same flight with the pump run by ``model``'s sprayer settings."""
+        return replace(self, pumping=pump(self.speed, self.time, self.commanded, model))
 
 
 def corner_stops(plan: Plan, min_turn_deg: float = 60.0) -> np.ndarray:
@@ -103,133 +165,364 @@ def corner_stops(plan: Plan, min_turn_deg: float = 60.0) -> np.ndarray:
     return stops
 
 
+@dataclass(frozen=True, eq=False)
+class _Leg:
+    profile: Profile
+    direction: np.ndarray  # unit vector, (3,) east, north, up
+    start: float  # mission time the leg begins (s)
+    waypoint: int  # plan index of its destination
+
+
+def _leg_limits(delta: np.ndarray, speed: float, model: AutopilotModel) -> Limits:
+    """Limits along a leg that climbs or descends: each axis within its own limit
+    (``kinematic_limit``)."""
+    horizontal = math.hypot(delta[0], delta[1])
+    length = math.hypot(horizontal, delta[2])
+    jerk = model.wpnav_jerk
+    snap = snap_limit(jerk, model.input_tc)
+    if abs(delta[2]) <= 1e-9 * length:
+        return Limits(speed, model.wpnav_accel, jerk, snap)
+    up = delta[2] > 0
+    vertical_speed = model.wpnav_speed_up if up else model.wpnav_speed_dn
+    cos, sin = horizontal / length, abs(delta[2]) / length
+    limit_speed = min(speed / cos if cos > 1e-9 else math.inf, vertical_speed / sin)
+    limit_accel = min(model.wpnav_accel / cos if cos > 1e-9 else math.inf, model.wpnav_accel_z / sin)
+    return Limits(limit_speed, limit_accel, jerk, snap)
+
+
+def _overlap(this: _Leg, after: _Leg, model: AutopilotModel) -> float | None:
+    """How long (s) before ``this`` leg ends the ``after`` leg starts (ArduCopter's corner
+    test, tick by tick), or ``None`` when the vehicle stops at the waypoint."""
+    da, db = this.direction, after.direction
+    if da[2] == 0.0 and db[2] == 0.0:  # level legs: only the angle between them matters
+        cos = float(np.clip(da @ db, -1.0, 1.0))
+        return _level_overlap(this.profile, after.profile, cos, model)
+    return _overlap_of(this.profile, da, after.profile, db, model)
+
+
+@lru_cache(maxsize=65536)
+def _level_overlap(p: Profile, q: Profile, cos: float, model: AutopilotModel) -> float | None:
+    """:func:`_overlap` of two level legs turning by ``acos(cos)``, once per pair (the
+    profiles are cached, so a route timed again and again asks the same pairs)."""
+    sin = math.sqrt(max(0.0, 1.0 - cos * cos))
+    return _overlap_of(p, np.array([1.0, 0.0, 0.0]), q, np.array([cos, sin, 0.0]), model)
+
+
+def _overlap_of(
+    p: Profile, da: np.ndarray, q: Profile, db: np.ndarray, model: AutopilotModel
+) -> float | None:
+    first = max(p.decel_start, p.duration - q.accel_end)
+    ticks = np.arange(math.ceil(first / TICK_S) * TICK_S, p.duration, TICK_S)
+    if not len(ticks):
+        return None
+    remaining = p.duration - ticks
+    pos_a, vel_a, acc_a = p.at(p.duration - remaining / 2.0)
+    pos_b, vel_b, acc_b = q.at(remaining / 2.0)
+    pos = np.outer(pos_a - p.length, da) + np.outer(pos_b, db)
+    vel = np.outer(vel_a, da) + np.outer(vel_b, db)
+    acc = np.outer(acc_a, da) + np.outer(acc_b, db)
+    ok = (
+        (np.linalg.norm(pos, axis=1) < model.wpnav_radius)
+        & (np.linalg.norm(vel, axis=1) < min(p.peak_speed, q.peak_speed))
+        & (np.hypot(acc[:, 0], acc[:, 1]) < model.corner_acceleration)
+        & (np.abs(acc[:, 2]) < model.wpnav_accel_z)
+    )
+    hits = np.flatnonzero(ok)
+    return float(remaining[hits[0]]) if len(hits) else None
+
+
+def _restart_delay(before: np.ndarray, after: np.ndarray, model: AutopilotModel) -> float:
+    """How late (s) a leg starts from rest after the vehicle stopped at the end of one
+    going ``before`` (unit vectors, 3D)."""
+    reversal = (1.0 - float(np.clip(before @ after, -1.0, 1.0))) / 2.0
+    return model.restart_delay + model.reversal_delay * reversal**4
+
+
+def _vertical(height: float, speed: float, model: AutopilotModel) -> Profile:
+    return profile(height, Limits(speed, model.wpnav_accel_z, 5.0, snap_limit(5.0, model.input_tc)))
+
+
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """When each part of a mission flies (s from ``MISSION_START``): the legs with their
+    start times, when each waypoint is complete, the climb and the descent, when the
+    landing starts and when the motors stop."""
+
+    legs: tuple[_Leg, ...]
+    reached: np.ndarray
+    climb: Profile
+    descent: Profile
+    landing_start: float
+    total: float
+
+
+OVERSHOOT_SETTLE_S = 0.4
+"""Time (s) the overshoot of a stop takes to peak; it settles back over a few times this."""
+MAX_COMPENSATION = 0.4
+"""A held waypoint is moved back along its approach by at most this share of the leg."""
+FINAL_STOP_HOLD_S = 1.0
+"""The hold (s, ArduPilot's shortest) that makes the vehicle stop short of the landing point
+when it arrives spraying."""
+
+
+@dataclass(frozen=True, eq=False)
+class MissionPath:
+    """The waypoints a mission commands (m, ``(M, 2)``), their altitudes, holds (s) and the
+    spray flag of each leg, and which plan waypoint each stands for (``waypoint``)."""
+
+    points: np.ndarray
+    altitudes: np.ndarray
+    holds: np.ndarray
+    spray: np.ndarray
+    waypoint: np.ndarray
+
+    def last_of(self) -> np.ndarray:
+        """For each plan waypoint, the index of the last mission point standing for it."""
+        last = np.zeros(int(self.waypoint.max()) + 1, int)
+        last[self.waypoint] = np.arange(len(self.waypoint))
+        return last
+
+
+def mission_path(
+    waypoints: np.ndarray,
+    spray: np.ndarray,
+    altitudes: np.ndarray,
+    speed: float,
+    holds: np.ndarray | None,
+    model: AutopilotModel | None = None,
+) -> MissionPath:
+    """The mission for a path: every plan waypoint, but each held inner waypoint flown as
+    a stop short of it along its approach by the overshoot the vehicle will make
+    (``stop_overshoot`` times the approach leg's top speed, at most
+    :data:`MAX_COMPENSATION` of the leg), held there, and then the waypoint itself, so that
+    the vehicle comes to rest on the corner and its next leg starts from it (ArduPilot
+    starts a leg from the last commanded waypoint, so moving the corner alone would skew the
+    next leg by the overshoot). The short leg between the two takes the approach's spray
+    flag: the sprayer switches where the plan does, on the corner. The vehicle stops at the
+    last waypoint too, to land: reached with the sprayer on, it is flown the same way
+    (held :data:`FINAL_STOP_HOLD_S`), so that the overshoot does not spray past it."""
+    model = model or AutopilotModel()
+    n = len(waypoints)
+    holds = np.zeros(n) if holds is None else np.asarray(holds, float)
+    points, heights, waits, flags, index = [waypoints[0]], [altitudes[0]], [holds[0]], [], [0]
+    for k in range(1, n):
+        shift = 0.0
+        final = k == n - 1 and bool(spray[k - 1])
+        if (final or k < n - 1 and holds[k] > 0) and model.stop_overshoot > 0:
+            delta = np.append(waypoints[k] - waypoints[k - 1], altitudes[k] - altitudes[k - 1])
+            length = float(np.linalg.norm(delta))
+            horizontal = float(np.hypot(delta[0], delta[1]))
+            if horizontal > 1e-6:
+                peak = profile(length, _leg_limits(delta, speed, model)).peak_speed * horizontal / length
+                shift = min(model.stop_overshoot * peak, MAX_COMPENSATION * horizontal)
+        if shift > 1e-3:
+            stop = waypoints[k] - shift * delta[:2] / horizontal
+            points += [stop, waypoints[k]]
+            heights += [altitudes[k], altitudes[k]]
+            waits += [max(holds[k], FINAL_STOP_HOLD_S), holds[k]] if final else [holds[k], 0.0]
+            flags += [spray[k - 1], spray[k - 1]]
+            index += [k, k]
+        else:
+            points.append(waypoints[k])
+            heights.append(altitudes[k])
+            waits.append(holds[k])
+            flags.append(spray[k - 1])
+            index.append(k)
+    return MissionPath(
+        np.array(points), np.array(heights), np.array(waits), np.array(flags, bool), np.array(index)
+    )
+
+
+def mission_time(
+    waypoints: np.ndarray,
+    spray: np.ndarray,
+    altitudes: np.ndarray,
+    speed: float,
+    holds: np.ndarray | None = None,
+    model: AutopilotModel | None = None,
+) -> float:
+    """Seconds from ``MISSION_START`` to disarming of the mission for a path
+    (:func:`mission_path`, :func:`schedule`)."""
+    path = mission_path(waypoints, spray, altitudes, speed, holds, model)
+    return schedule(path.points, path.altitudes, speed, path.holds, model).total
+
+
+def schedule(
+    waypoints: np.ndarray,
+    altitudes: np.ndarray,
+    speed: float,
+    holds: np.ndarray | None = None,
+    model: AutopilotModel | None = None,
+) -> Schedule:
+    """The timing of ArduCopter's flight of a mission through ``waypoints`` ``(N, 2)`` (m)
+    at ``altitudes`` (m) and ``speed`` (m/s), holding ``holds[k]`` seconds at waypoint
+    ``k`` (see the module's text); nothing is sampled, so it is cheap enough to time many
+    candidate missions."""
+    model = model or AutopilotModel()
+    n = len(waypoints)
+    holds = np.zeros(n) if holds is None else np.asarray(holds, float)
+    points3 = np.column_stack([waypoints, altitudes])
+    climb = _vertical(max(float(points3[0, 2]), 1e-3), model.wpnav_speed_up, model)
+    clock = model.takeoff_delay + climb.duration
+    reached = np.zeros(n)
+    reached[0] = clock
+    legs: list[_Leg] = []
+    previous: _Leg | None = None
+    last_direction: np.ndarray | None = None
+    for k in range(1, n):
+        delta = points3[k] - points3[k - 1]
+        length = float(np.linalg.norm(delta))
+        if length <= 1e-6:  # a repeated waypoint: its hold only
+            clock = (previous.start + previous.profile.duration if previous else clock) + holds[k]
+            reached[k] = clock
+            previous = None  # the vehicle stands here: the next leg starts from rest
+            continue
+        direction = delta / length
+        leg = _Leg(profile(length, _leg_limits(delta, speed, model)), direction, clock, k)
+        overlap = None
+        if previous is not None and holds[previous.waypoint] == 0.0 and previous.waypoint < n - 1:
+            overlap = _overlap(previous, leg, model)
+            end = previous.start + previous.profile.duration
+            if overlap is not None:
+                leg = replace(leg, start=end - overlap)
+                reached[previous.waypoint] = end - overlap / 2.0
+            else:
+                reached[previous.waypoint] = end
+                leg = replace(leg, start=end)
+        if overlap is None and last_direction is not None:
+            leg = replace(leg, start=leg.start + _restart_delay(last_direction, direction, model))
+        legs.append(leg)
+        previous = leg
+        last_direction = direction
+        clock = leg.start + leg.profile.duration + holds[k]
+        reached[k] = clock
+    descent = _vertical(max(float(points3[-1, 2]), 1e-3), model.land_speed, model)
+    total = clock + descent.duration + model.landing_delay
+    return Schedule(tuple(legs), reached, climb, descent, clock, total)
+
+
 def fly(
     plan: Plan,
     vehicle: Vehicle | None = None,
     model: AutopilotModel | None = None,
-    stops: np.ndarray | None = None,
-    hold: float = 0.0,
+    holds: np.ndarray | None = None,
 ) -> FlownPath:
-    """Simulate the flight of ``plan`` (see the module's text); at waypoints flagged in
-    ``stops`` the mission holds for ``hold`` seconds, so the vehicle stops there instead of
-    rounding the corner."""
+    """Simulate ArduCopter flying ``plan``'s mission (see the module's text): take off at
+    the first waypoint, fly every waypoint, holding ``holds[k]`` seconds at waypoint ``k``
+    (the mission's ``param1``; :func:`sprayplan.vehicle.mission.mission_holds`), land at
+    the last."""
     vehicle = vehicle or Vehicle(speed=plan.speed)
     model = model or AutopilotModel()
-    stops = np.zeros(len(plan.waypoints), bool) if stops is None else np.asarray(stops, bool)
-    points, spray, altitudes = plan.waypoints, plan.spray, plan.altitudes
-    v = vehicle.speed
-    # flown geometry: pieces of (points, speed cap, altitude, commanded spray)
-    pieces: list[tuple[np.ndarray, float, float, bool]] = []
-    worst_cut = 0.0
-    cursor = points[0]
-    n = len(points)
-    for k in range(n - 1):
-        seg_end = points[k + 1]
-        exit_point = seg_end
-        arc = None
-        if 0 < k + 1 < n - 1:
-            after = points[k + 2]
-            legs = (np.hypot(*(seg_end - points[k])), np.hypot(*(after - seg_end)))
-            same_level = altitudes[k] == altitudes[k + 1] == altitudes[k + 2]
-            if min(legs) > 1e-6 and same_level and not stops[k + 1]:
-                d_in = (seg_end - points[k]) / legs[0]
-                d_out = (after - seg_end) / legs[1]
-                turn = math.acos(float(np.clip(d_in @ d_out, -1.0, 1.0)))
-                if turn > vehicle.turn_threshold and turn < math.pi - 1e-6:
-                    half = (math.pi - turn) / 2.0
-                    cut_radius = model.corner_cut / (1.0 / math.sin(half) - 1.0)
-                    radius = min(
-                        v * v / model.lateral_acceleration, cut_radius, 0.5 * min(legs) * math.tan(half)
-                    )
-                    arc = _arc(seg_end, points[k], after, radius, max(3, int(math.degrees(turn) / 5)))
-                    exit_point = arc[0]
-                    worst_cut = max(worst_cut, radius * (1.0 / math.sin(half) - 1.0))
-        pieces.append(
-            (
-                np.array([cursor, exit_point]),
-                v,
-                float(altitudes[k + 1]),
-                bool(spray[k]),
-                hold if stops[k + 1] else 0.0,
+    path = mission_path(plan.waypoints, plan.spray, plan.altitudes, vehicle.speed, holds, model)
+    timing = schedule(path.points, path.altitudes, vehicle.speed, path.holds, model)
+    legs, climb, descent = timing.legs, timing.climb, timing.descent
+    reached = timing.reached[path.last_of()]  # when each plan waypoint is complete
+    landing_start, total = timing.landing_start, timing.total
+    points3 = np.column_stack([path.points, path.altitudes])
+    step = max(model.step, total / MAX_SAMPLES)
+    time = np.arange(math.ceil(total / step) + 1) * step
+    position = np.tile(points3[0], (len(time), 1))
+    velocity = np.zeros((len(time), 3))
+    acceleration = np.zeros((len(time), 3))
+    for leg in legs:
+        t = time - leg.start
+        active = (t > 0) & (t < leg.profile.duration)
+        done = t >= leg.profile.duration
+        s, v, a = leg.profile.at(t[active])
+        position[active] += np.outer(s, leg.direction)
+        velocity[active] += np.outer(v, leg.direction)
+        acceleration[active] += np.outer(a, leg.direction)
+        position[done] += leg.profile.length * leg.direction
+    if model.tracking_lag > 0:
+        position[:, :2] += _cross_track(time, position[:, :2], velocity[:, :2], acceleration[:, :2], model)
+    for leg in legs:  # the overshoot of every stop at a held waypoint, onto its corner
+        corner = path.waypoint[leg.waypoint]
+        if path.holds[leg.waypoint] > 0 and corner > 0:
+            overshoot = np.hypot(*(plan.waypoints[corner] - path.points[leg.waypoint]))
+            after = time - (leg.start + leg.profile.duration)
+            bump = after > 0
+            shape = after[bump] / OVERSHOOT_SETTLE_S * np.exp(1.0 - after[bump] / OVERSHOOT_SETTLE_S)
+            position[bump, :2] += np.outer(
+                overshoot * shape, leg.direction[:2] / max(np.hypot(*leg.direction[:2]), 1e-12)
             )
+    rising = time < reached[0]
+    lift = np.clip(time[rising] - model.takeoff_delay, 0.0, None)
+    position[rising, 2] = climb.at(lift)[0] if climb.length > 1e-3 else 0.0
+    falling = time > landing_start
+    drop = descent.at(time[falling] - landing_start)[0]
+    position[falling, 2] = np.maximum(points3[-1, 2] - drop, 0.0)
+    speed = np.hypot(velocity[:, 0], velocity[:, 1])
+    commanded = _commanded(plan.spray, reached, time)
+    pumping = pump(speed, time, commanded, model)
+    cut = _corner_cut(plan.waypoints, position[:, :2], reached, time)
+    return FlownPath(position[:, :2], position[:, 2], speed, time, commanded, pumping, cut, reached)
+
+
+def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) -> np.ndarray:
+    """How far (m, ``(M, 2)``) the vehicle is beside its target, chasing it across the
+    track (``(M, 2)`` target position, velocity and acceleration at the uniform ``time``
+    samples): per axis the acceleration ``a`` answers ``kv (kp (x_t - x) + v_t - v) + a_t``
+    with the lag ``tau``, a linear system run over the whole flight at once as three
+    digital filters; of the difference only the part across the target's direction of
+    travel is kept."""
+    from scipy import signal
+
+    step = float(time[1] - time[0])
+    filters = _chase_filters(model.psc_posxy_p, model.psc_velxy_p, model.tracking_lag, step)
+    chased = np.empty_like(target)
+    for axis in range(2):
+        offset = target[:, axis] - target[0, axis]  # from rest at the start
+        inputs = (offset, velocity[:, axis], acceleration[:, axis])
+        chased[:, axis] = target[0, axis] + sum(
+            signal.lfilter(b, a, u) for (b, a), u in zip(filters, inputs, strict=True)
         )
-        if arc is not None:
-            cap = min(v, math.sqrt(model.lateral_acceleration * _radius_of(arc)))
-            middle = len(arc) // 2
-            pieces.append((arc[: middle + 1], cap, float(altitudes[k + 1]), bool(spray[k]), 0.0))
-            pieces.append((arc[middle:], cap, float(altitudes[k + 1]), bool(spray[k + 1]), 0.0))
-            cursor = arc[-1]
-        else:
-            cursor = seg_end
-    return _profile(pieces, float(altitudes[0]), vehicle, model, worst_cut)
+    speed = np.hypot(velocity[:, 0], velocity[:, 1])
+    moving = speed > 0.05
+    normal = np.zeros_like(target)
+    normal[moving] = np.column_stack([-velocity[moving, 1], velocity[moving, 0]]) / speed[moving, None]
+    across = np.einsum("ij,ij->i", chased - target, normal)
+    return normal * across[:, None]
 
 
-def _radius_of(arc: np.ndarray) -> float:
-    chord = np.hypot(*(arc[-1] - arc[0]))
-    mid = arc[len(arc) // 2]
-    sagitta = np.hypot(*(mid - (arc[0] + arc[-1]) / 2))
-    return float((chord * chord / 4 + sagitta * sagitta) / (2 * sagitta)) if sagitta > 1e-12 else math.inf
+@lru_cache(maxsize=8)
+def _chase_filters(kp: float, kv: float, tau: float, step: float) -> tuple:
+    """The chase (position out of target position, velocity and acceleration in) as three
+    discrete transfer functions ``(b, a)`` for samples ``step`` seconds apart (zero-order
+    hold)."""
+    from scipy import signal
+
+    a_matrix = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
+    b_matrix = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [kv * kp / tau, kv / tau, 1.0 / tau]])
+    c_matrix = np.array([[1.0, 0.0, 0.0]])
+    discrete = signal.cont2discrete((a_matrix, b_matrix, c_matrix, np.zeros((1, 3))), step, method="zoh")
+    ad, bd, cd, dd, _ = discrete
+    result = []
+    for k in range(3):
+        b, a = signal.ss2tf(ad, bd, cd, dd, input=k)
+        result.append((np.asarray(b).ravel(), np.asarray(a).ravel()))
+    return tuple(result)
 
 
-MAX_SAMPLES = 200_000
+def _commanded(spray: np.ndarray, reached: np.ndarray, time: np.ndarray) -> np.ndarray:
+    """The sprayer as the mission sets it: the flag of segment ``k`` from the moment
+    waypoint ``k`` is complete (its ``DO_SPRAYER`` runs then) until waypoint ``k + 1`` is."""
+    segment = np.searchsorted(reached, time, side="right") - 1
+    inside = (segment >= 0) & (segment < len(spray))
+    return np.where(inside, np.asarray(spray, bool)[np.clip(segment, 0, len(spray) - 1)], False)
 
 
-def _profile(
-    pieces, start_altitude: float, vehicle: Vehicle, model: AutopilotModel, worst_cut: float
-) -> FlownPath:
-    total_length = sum(float(np.hypot(*np.diff(p[0], axis=0).T).sum()) for p in pieces)
-    step = max(model.step, total_length / MAX_SAMPLES)  # long missions: coarser samples, bounded work
-    xs, caps, alts, cmd, holds = [], [], [], [], []
-    previous_alt = start_altitude
-    for polyline, cap, altitude, commanded, hold in pieces:
-        lengths = np.hypot(*np.diff(polyline, axis=0).T)
-        total = float(lengths.sum())
-        count = max(1, int(math.ceil(total / step)))
-        s = np.linspace(0.0, total, count + 1)
-        cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
-        x = np.column_stack(
-            [np.interp(s, cumulative, polyline[:, 0]), np.interp(s, cumulative, polyline[:, 1])]
-        )
-        climb = altitude != previous_alt
-        cap_array = np.full(len(x), cap)
-        if climb:
-            cap_array[0] = 0.0  # stop to climb or descend
-        hold_array = np.zeros(len(x))
-        if hold > 0:
-            cap_array[-1] = 0.0  # stop at the waypoint and wait
-            hold_array[-1] = hold
-        previous_alt = altitude
-        holds.append(hold_array)
-        xs.append(x)
-        caps.append(cap_array)
-        alts.append(np.full(len(x), altitude))
-        cmd.append(np.full(len(x), commanded))
-    x = np.concatenate(xs)
-    cap = np.concatenate(caps)
-    altitude = np.concatenate(alts)
-    commanded = np.concatenate(cmd)
-    cap[0] = cap[-1] = 0.0
-    ds = np.hypot(*np.diff(x, axis=0).T)
-    speed = cap.copy()
-    a = vehicle.acceleration
-    for i in range(1, len(x)):
-        speed[i] = min(speed[i], math.sqrt(speed[i - 1] ** 2 + 2 * a * ds[i - 1]))
-    for i in range(len(x) - 2, -1, -1):
-        speed[i] = min(speed[i], math.sqrt(speed[i + 1] ** 2 + 2 * a * ds[i]))
-    mean = (speed[:-1] + speed[1:]) / 2.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dt = np.where(ds > 0, ds / np.maximum(mean, 1e-9), 0.0)
-    # between two samples where the vehicle stands (holds a few centimetres apart) it still
-    # moves: accelerating and braking takes 2 sqrt(ds / a), the most any sample pair can take
-    dt = np.minimum(dt, 2.0 * np.sqrt(ds / a))
-    climbs = np.abs(np.diff(altitude)) / vehicle.vertical_speed
-    waits = np.concatenate(holds)[:-1]
-    time = np.concatenate([[0.0], np.cumsum(dt + climbs + waits)])
-    pumping = _pump(speed, time, commanded, model)
-    return FlownPath(x, altitude, speed, time, commanded, pumping, worst_cut)
+def _corner_cut(waypoints: np.ndarray, path: np.ndarray, reached: np.ndarray, time: np.ndarray) -> float:
+    """Largest distance (m) between an inner waypoint and the flown path near the moment
+    it was complete."""
+    worst = 0.0
+    for k in range(1, len(waypoints) - 1):
+        near = np.abs(time - reached[k]) <= 5.0
+        if near.any():
+            worst = max(worst, float(np.min(np.hypot(*(path[near] - waypoints[k]).T))))
+    return worst
 
 
-def _pump(speed: np.ndarray, time: np.ndarray, commanded: np.ndarray, model: AutopilotModel) -> np.ndarray:
+def pump(speed: np.ndarray, time: np.ndarray, commanded: np.ndarray, model: AutopilotModel) -> np.ndarray:
     """AC_Sprayer's state machine on the sampled speed profile."""
     on = np.zeros(len(speed), bool)
     spraying = False
@@ -251,57 +544,3 @@ def _pump(speed: np.ndarray, time: np.ndarray, commanded: np.ndarray, model: Aut
                     spraying, under_since = False, None
         on[i] = spraying
     return on
-
-
-def flown_figures(
-    plan: Plan,
-    vehicle: Vehicle | None = None,
-    model: AutopilotModel | None = None,
-    stops: np.ndarray | None = None,
-    hold: float = 0.0,
-) -> FlownFigures:
-    """Coverage and time of the simulated flight (holds as in :func:`fly`)."""
-    flown = fly(plan, vehicle, model, stops, hold)
-    spray = flown.pumping[:-1] & flown.pumping[1:]
-    wet = sprayed_region(flown.points, spray, plan.footprint, flown.altitudes, plan.altitude)
-    field = plan.field.target
-    reach = reachable(field, plan.footprint)
-    covered = robust(shapely.intersection, wet, field).area
-    covered_reach = robust(shapely.intersection, wet, reach).area
-    ds = np.hypot(*np.diff(flown.points, axis=0).T)
-    lost = flown.commanded[:-1] & ~spray
-    starts = np.flatnonzero(lost & ~np.concatenate([[False], lost[:-1]]))
-    vertical = 2.0 * plan.altitude / (vehicle or Vehicle(speed=plan.speed)).vertical_speed
-    return FlownFigures(
-        flight_time_s=float(flown.time[-1]) + vertical,
-        coverage_field=covered / field.area,
-        coverage_reachable=covered_reach / reach.area if reach.area > 0 else 1.0,
-        pump_paused_m=float(ds[lost].sum()),
-        pauses=int(len(starts)),
-        max_corner_cut_m=flown.corner_cut,
-    )
-
-
-def recommend_spray_speed_min(
-    plan: Plan,
-    vehicle: Vehicle | None = None,
-    model: AutopilotModel | None = None,
-    stops: np.ndarray | None = None,
-    hold: float = 0.0,
-    tolerance: float = 1e-3,
-) -> tuple[float, FlownFigures]:
-    """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight loses less than
-    ``tolerance`` of reachable coverage against the flight with the pump never pausing."""
-    model = model or AutopilotModel()
-    best = flown_figures(plan, vehicle, _with(model, spray_speed_min=0.0), stops, hold)
-    for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = flown_figures(plan, vehicle, _with(model, spray_speed_min=candidate), stops, hold)
-        if figures.coverage_reachable >= best.coverage_reachable - tolerance:
-            return candidate, figures
-    return 0.0, best
-
-
-def _with(model: AutopilotModel, **changes) -> AutopilotModel:
-    from dataclasses import replace
-
-    return replace(model, **changes)

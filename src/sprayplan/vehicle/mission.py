@@ -8,9 +8,10 @@ ArduPilot (``firmware="ardupilot"``): home row, ``NAV_TAKEOFF``, ``DO_CHANGE_SPE
 ``CONDITION_YAW`` when the plan holds a heading, one ``NAV_WAYPOINT`` per waypoint with
 ``DO_SPRAYER`` on where a spray leg starts and off where it ends (a ``DO`` command runs
 when the vehicle reaches the waypoint before it), then ``NAV_LAND`` straight down at the
-end point (or ``NAV_RETURN_TO_LAUNCH``). At sprayed turns sharper than 30 degrees the
-waypoint holds for 1 s (``param1``), so the vehicle stops on the corner instead of cutting
-it; a flown-through corner leaves a sliver dry (see :mod:`sprayplan.vehicle.autopilot`).
+end point (or ``NAV_RETURN_TO_LAUNCH``). At corners the flight would otherwise cut where it
+matters (:func:`mission_holds`) the mission holds for 1 s (``param1``): it stops short of
+the corner by the vehicle's overshoot, holds, and steps onto the corner
+(:func:`~sprayplan.vehicle.autopilot.mission_path`).
 
 PX4 has no ``DO_SPRAYER``: the pump is switched with ``DO_SET_ACTUATOR`` on a configurable
 actuator (1..6, value 1 on, -1 off), and a held heading goes into each waypoint's yaw.
@@ -20,16 +21,29 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import shapely
 
 from ..core.plan import Plan
 from ..errors import InputError
-from .autopilot import corner_stops
+from .autopilot import corner_stops, mission_path
+from .holds import needed_holds
 from .mavlink import mavlink
 
 FIRMWARES = ("ardupilot", "px4")
+HOLD_POLICIES = ("needed", "sharp")
+GLOBAL_FRAMES = frozenset(
+    {
+        mavlink.MAV_FRAME_GLOBAL,
+        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        mavlink.MAV_FRAME_GLOBAL_INT,
+        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+    }
+)
+"""Frames in which ``x``, ``y`` are latitude and longitude."""
 END_ACTIONS = ("land", "rtl")
 
 
@@ -46,6 +60,18 @@ class MissionItem:
     current: int = 0
     autocontinue: int = 1
 
+    def int_coordinates(self) -> tuple[int, int]:
+        """``x``, ``y`` as ``MISSION_ITEM_INT`` carries them: degrees times 1e7 in a global
+        frame, the numbers themselves (params 5 and 6) otherwise."""
+        if self.frame in GLOBAL_FRAMES:
+            return int(round(self.x * 1e7)), int(round(self.y * 1e7))
+        if not (math.isfinite(self.x) and math.isfinite(self.y)):
+            raise InputError(
+                f"item (command {self.command}) has a non-finite param5/param6, which MISSION_ITEM_INT "
+                "cannot carry; for a PX4 pump choose an actuator 1..4, or load the .plan in QGroundControl"
+            )
+        return int(round(self.x)), int(round(self.y))
+
 
 @dataclass(frozen=True)
 class MissionOptions:
@@ -55,8 +81,9 @@ class MissionOptions:
     actuator: int = 1  # PX4 DO_SET_ACTUATOR output for the pump (1..6)
     end_action: str = "land"
     home_altitude: float = 0.0  # home's altitude above mean sea level (m), for the home row
-    corner_hold: float = 1.0  # s held at sprayed turns sharper than corner_hold_turn (0: fly through)
-    corner_hold_turn: float = 30.0  # degrees
+    corner_hold: float = 1.0  # s held where the policy says (0: fly through every corner)
+    hold_at: str = "needed"  # "needed": where the flight would lose coverage; "sharp": every sprayed turn
+    corner_hold_turn: float = 30.0  # degrees: "sharp" holds at sprayed turns sharper than this
 
     def __post_init__(self) -> None:
         if self.firmware not in FIRMWARES:
@@ -67,6 +94,13 @@ class MissionOptions:
             raise InputError(f"PX4 actuator index must be 1..6, got {self.actuator!r}")
         if not (math.isfinite(self.corner_hold) and self.corner_hold >= 0):
             raise InputError(f"corner hold must be a number of seconds >= 0, got {self.corner_hold!r}")
+        if self.firmware == "ardupilot" and self.corner_hold != int(self.corner_hold):
+            raise InputError(
+                f"ArduPilot holds at a waypoint for whole seconds; --corner-hold {self.corner_hold:g} "
+                f"would be cut to {int(self.corner_hold)} s: use a whole number"
+            )
+        if self.hold_at not in HOLD_POLICIES:
+            raise InputError(f"hold policy must be one of {', '.join(HOLD_POLICIES)}, got {self.hold_at!r}")
 
 
 @dataclass(frozen=True)
@@ -106,8 +140,9 @@ def _sprayer(on: bool, options: MissionOptions) -> MissionItem:
 def build_mission(plan: Plan, options: MissionOptions | None = None) -> Mission:
     """The plan as MAVLink mission items (see the module's text)."""
     options = options or MissionOptions()
-    latlon = plan.field.to_geodetic(plan.waypoints)
-    altitudes = plan.altitudes
+    path = mission_path(plan.waypoints, plan.spray, plan.altitudes, plan.speed, mission_holds(plan, options))
+    latlon = plan.field.to_geodetic(path.points)
+    altitudes = path.altitudes
     heading = None if plan.footprint.is_circle else round(compass_heading(plan.footprint.heading), 6)
     rel = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
     start_lat, start_lon = latlon[0]
@@ -125,23 +160,18 @@ def build_mission(plan: Plan, options: MissionOptions | None = None) -> Mission:
         items.append(
             MissionItem(mavlink.MAV_CMD_CONDITION_YAW, mavlink.MAV_FRAME_MISSION, (heading, 0.0, 0.0, 0.0))
         )
-    waypoint_items = [1]  # the take-off climbs at waypoint 0
-    holds = (
-        corner_stops(plan, options.corner_hold_turn)
-        if options.corner_hold > 0
-        else np.zeros(len(latlon), bool)
-    )
+    point_items = [1]  # the take-off climbs at waypoint 0
     spraying = False
     yaw = heading if (heading is not None and options.firmware == "px4") else 0.0
-    last = len(plan.waypoints) - 1
-    for k in range(1, len(plan.waypoints)):
-        wanted = bool(plan.spray[k - 1])
+    last = len(path.points) - 1
+    for k in range(1, len(path.points)):
+        wanted = bool(path.spray[k - 1])
         if wanted != spraying:
             items.append(_sprayer(wanted, options))  # runs on reaching waypoint k-1
             spraying = wanted
         lat, lon = latlon[k]
-        waypoint_items.append(len(items))
-        hold = options.corner_hold if holds[k] else 0.0
+        point_items.append(len(items))
+        hold = float(path.holds[k])
         items.append(
             MissionItem(
                 mavlink.MAV_CMD_NAV_WAYPOINT,
@@ -159,9 +189,10 @@ def build_mission(plan: Plan, options: MissionOptions | None = None) -> Mission:
         items.append(MissionItem(mavlink.MAV_CMD_NAV_LAND, rel, x=float(end_lat), y=float(end_lon), z=0.0))
     else:
         items.append(MissionItem(mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH, rel))
+    waypoint_items = np.asarray(point_items)[path.last_of()]  # each plan waypoint's item
     return Mission(
         tuple(items),
-        tuple(waypoint_items),
+        tuple(int(i) for i in waypoint_items),
         options.firmware,
         home,
         {
@@ -171,6 +202,25 @@ def build_mission(plan: Plan, options: MissionOptions | None = None) -> Mission:
             ),
         },
     )
+
+
+def mission_holds(plan: Plan, options: MissionOptions) -> np.ndarray:
+    """Seconds the mission holds at each plan waypoint (its ``param1``): ``corner_hold``
+    where the flight would otherwise lose coverage or spray amiss
+    (:func:`~sprayplan.vehicle.holds.needed_holds`, ``hold_at="needed"``) or at every
+    sprayed turn sharper than ``corner_hold_turn`` (``"sharp"``); 0 elsewhere."""
+    if options.corner_hold <= 0:
+        return np.zeros(len(plan.waypoints))
+    if options.hold_at == "needed":
+        return _needed_holds(plan, float(options.corner_hold)).copy()
+    return np.where(corner_stops(plan, options.corner_hold_turn), float(options.corner_hold), 0.0)
+
+
+@lru_cache(maxsize=16)
+def _needed_holds(plan: Plan, hold: float) -> np.ndarray:
+    """:func:`needed_holds`, once per plan (plans are immutable and hashed by identity):
+    every mission file written from a plan and its flown figures hold at the same corners."""
+    return needed_holds(plan, hold)
 
 
 def fence_polygons(plan: Plan) -> tuple[np.ndarray, list[np.ndarray]]:

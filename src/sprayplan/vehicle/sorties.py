@@ -2,7 +2,9 @@
 
 Walking the route, liquid is used on sprayed legs (an application rate in L/ha over the
 footprint's width across the leg, or a fixed flow in L/min while the pump runs) and flight
-time on every leg (the judge's flight model, take-off and landing included). A sortie ends
+time on every leg: ArduCopter's, as the autopilot model calibrated on SITL times it
+(:func:`~sprayplan.vehicle.autopilot.mission_time`), take-off and landing included, holding
+where the default mission holds (:func:`~sprayplan.vehicle.holds.needed_holds`, 1 s). A sortie ends
 where either would run out, keeping the reserve, with the transit back to the refill point
 counted (a shortest path round obstacles, inside the eroded field); the next sortie takes
 off there, flies back to the cut point with the sprayer off, and resumes the route exactly
@@ -26,9 +28,12 @@ from ..geometry.coverage import excursion, spray_runs, sprayed_region
 from ..geometry.footprint import GroundFootprint, erode
 from ..geometry.paths import ShortestPaths
 from ..geometry.polyline import path_length
-from .flight import Vehicle, flight_time, segment_times, trapezoid_time
+from .autopilot import AutopilotModel, mission_path, mission_time, schedule
+from .flight import Vehicle, trapezoid_time
+from .holds import needed_holds
 
 M2_PER_HA = 10_000.0
+DEFAULT_HOLD_S = 1.0  # the mission's default hold where a corner needs one
 MAX_CUT_CANDIDATES = 8  # earlier cuts tried per sortie, nearest the refill point first
 
 
@@ -88,8 +93,10 @@ def _swath_widths(points: np.ndarray, footprint: GroundFootprint) -> np.ndarray:
     return 2.0 * np.sqrt((footprint.semi_x * along_x) ** 2 + (footprint.semi_y * along_y) ** 2)
 
 
-def _piece(plan: Plan, s0: float, s1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The route between arc lengths ``s0`` and ``s1``: points, spray flags, altitudes."""
+def route_piece(plan: Plan, s0: float, s1: float, holds: np.ndarray | None = None):
+    """The route between arc lengths ``s0`` and ``s1``: points, spray flags, altitudes, and
+    with the route's ``holds`` (s per waypoint) the holds of the piece's waypoints (none at
+    its two cut ends)."""
     steps = np.hypot(*np.diff(plan.waypoints, axis=0).T)
     cum = np.concatenate([[0.0], np.cumsum(steps)])
 
@@ -107,7 +114,9 @@ def _piece(plan: Plan, s0: float, s1: float) -> tuple[np.ndarray, np.ndarray, np
     points = np.vstack([p0, plan.waypoints[inner], p1])
     altitudes = np.concatenate([[a0], plan.altitudes[inner], [a1]])
     spray = plan.spray[np.arange(k0, k1 + 1)]
-    return points, spray, altitudes
+    if holds is None:
+        return points, spray, altitudes
+    return points, spray, altitudes, np.concatenate([[0.0], holds[inner], [0.0]])
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,13 +132,19 @@ class _Setting:
     at_s: np.ndarray
     at_time: np.ndarray
     at_liquid: np.ndarray
+    holds: np.ndarray  # s held at each route waypoint
+    model: AutopilotModel
     links: ShortestPaths | None = None  # transits round obstacles, for fields that are not convex
 
 
 def _setting(plan: Plan, resources: Resources, vehicle: Vehicle, refill: np.ndarray) -> _Setting:
     points, spray = plan.waypoints, plan.spray
     lengths = np.hypot(*np.diff(points, axis=0).T)
-    times = segment_times(points, vehicle, plan.altitudes)
+    model = AutopilotModel()
+    holds = needed_holds(plan, DEFAULT_HOLD_S, model)
+    path = mission_path(points, spray, plan.altitudes, vehicle.speed, holds, model)
+    reached = schedule(path.points, path.altitudes, vehicle.speed, path.holds, model).reached[path.last_of()]
+    times = np.diff(reached)
     if resources.rate is not None:
         liquid = lengths * _swath_widths(points, plan.footprint) * spray * resources.rate / M2_PER_HA
     elif resources.flow is not None:
@@ -137,7 +152,7 @@ def _setting(plan: Plan, resources: Resources, vehicle: Vehicle, refill: np.ndar
     else:
         liquid = np.zeros(len(lengths))
     cum = np.concatenate([[0.0], np.cumsum(lengths)])
-    links = None if plan.field.is_convex else ShortestPaths(erode(plan.field.polygon, plan.footprint))
+    links = field_links(plan)
     return _Setting(
         plan,
         resources,
@@ -145,17 +160,24 @@ def _setting(plan: Plan, resources: Resources, vehicle: Vehicle, refill: np.ndar
         refill,
         float(cum[-1]),
         cum,
-        np.concatenate([[0.0], np.cumsum(times)]),
+        reached - reached[0],
         np.concatenate([[0.0], np.cumsum(liquid)]),
+        holds,
+        model,
         links,
     )
 
 
-def _transit(setting: _Setting, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def field_links(plan: Plan) -> ShortestPaths | None:
+    """Shortest paths inside the plan's eroded field, for fields that are not convex
+    (``None``: straight lines stay inside)."""
+    return None if plan.field.is_convex else ShortestPaths(erode(plan.field.polygon, plan.footprint))
+
+
+def transit(links: ShortestPaths | None, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The way from ``a`` to ``b`` (both ends included): straight in a convex field, the
     shortest path inside the eroded field round obstacles otherwise (straight where an end
     lies outside it)."""
-    links = setting.links
     if links is not None and links.covers(a) and links.covers(b):
         try:
             return links.path(a, b)
@@ -164,40 +186,45 @@ def _transit(setting: _Setting, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a, b], float)
 
 
+def _transit(setting: _Setting, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return transit(setting.links, a, b)
+
+
 def _transit_length(setting: _Setting, a: np.ndarray, b: np.ndarray) -> float:
     return path_length(_transit(setting, a, b))
 
 
 def _sortie_path(setting: _Setting, s0: float, s1: float, first: bool, last: bool):
-    """Take-off point, transit to the route at ``s0``, the route to ``s1``, transit home."""
+    """Take-off point, transit to the route at ``s0``, the route to ``s1``, transit home:
+    points, spray flags, altitudes and holds (s)."""
     plan = setting.plan
-    points, spray, altitudes = _piece(plan, s0, s1)
+    points, spray, altitudes, holds = route_piece(plan, s0, s1, setting.holds)
     head = [] if first else list(_transit(setting, setting.refill, points[0])[:-1])
     tail = [] if last else list(_transit(setting, points[-1], setting.refill)[1:])
     h = plan.altitude
     all_points = np.vstack([*head, points, *tail]) if (head or tail) else points
     flags = np.concatenate([[False] * len(head), spray, [False] * len(tail)])
     alts = np.concatenate([[h] * len(head), altitudes, [h] * len(tail)])
-    return all_points, flags.astype(bool), alts
+    waits = np.concatenate([[0.0] * len(head), holds, [0.0] * len(tail)])
+    return all_points, flags.astype(bool), alts, waits
 
 
 def _usage(
-    setting: _Setting, points: np.ndarray, spray: np.ndarray, altitudes: np.ndarray
+    setting: _Setting, points: np.ndarray, spray: np.ndarray, altitudes: np.ndarray, holds: np.ndarray
 ) -> tuple[float, float]:
     """Liquid (L) and flight time (s) of one sortie path, exactly."""
     plan, resources = setting.plan, setting.resources
-    time = flight_time(points, setting.vehicle, plan.altitude, altitudes).total
+    path = mission_path(points, spray, altitudes, setting.vehicle.speed, holds, setting.model)
+    timing = schedule(path.points, path.altitudes, setting.vehicle.speed, path.holds, setting.model)
     if resources.rate is not None:
         lengths = np.hypot(*np.diff(points, axis=0).T)
         widths = _swath_widths(points, plan.footprint)
         liquid = float((lengths * widths * spray).sum()) * resources.rate / M2_PER_HA
     elif resources.flow is not None:
-        liquid = (
-            float((segment_times(points, setting.vehicle, altitudes) * spray).sum()) * resources.flow / 60.0
-        )
+        liquid = float((np.diff(timing.reached) * path.spray).sum()) * resources.flow / 60.0
     else:
         liquid = 0.0
-    return liquid, time
+    return liquid, timing.total
 
 
 def _estimate(setting: _Setting, s0: float, s1: float, first: bool) -> tuple[float, float]:
@@ -208,11 +235,14 @@ def _estimate(setting: _Setting, s0: float, s1: float, first: bool) -> tuple[flo
         np.interp(s1, setting.at_s, setting.at_liquid) - np.interp(s0, setting.at_s, setting.at_liquid)
     )
     time = float(np.interp(s1, setting.at_s, setting.at_time) - np.interp(s0, setting.at_s, setting.at_time))
-    time += 2.0 * setting.plan.altitude / setting.vehicle.vertical_speed + 2.0 * v / a
+    ends = mission_time(
+        np.zeros((2, 2)), np.zeros(1, bool), np.full(2, setting.plan.altitude), v, None, setting.model
+    )
+    time += ends + 2.0 * v / a
     last = s1 >= setting.total - 1e-9
     for s, needed in ((s0, not first), (s1, not last)):
         if needed:
-            point = _piece(setting.plan, s, s)[0][0]
+            point = route_piece(setting.plan, s, s)[0][0]
             distance = _transit_length(setting, point, setting.refill)
             time += float(trapezoid_time(np.array([distance]), v, a)[0]) + math.pi / setting.vehicle.yaw_rate
     return liquid, time
@@ -292,11 +322,11 @@ def _split_route(setting: _Setting) -> list[tuple[float, float]]:
             break
         needed = 1 + _greedy_count(setting, limit, False)
         best = limit
-        limit_point = _piece(setting.plan, limit, limit)[0][0]
+        limit_point = route_piece(setting.plan, limit, limit)[0][0]
         best_distance = _transit_length(setting, limit_point, setting.refill)
         nearer = []
         for cut in _cut_candidates(setting, s0, limit)[1:]:
-            point = _piece(setting.plan, cut, cut)[0][0]
+            point = route_piece(setting.plan, cut, cut)[0][0]
             distance = _transit_length(setting, point, setting.refill)
             if distance < best_distance - 1e-9:
                 nearer.append((distance, cut))
@@ -348,14 +378,14 @@ def split(
 
 
 def _deadhead(setting: _Setting, s0: float, s1: float, first: bool, last: bool) -> float:
-    points, spray, _ = _sortie_path(setting, s0, s1, first, last)
+    points, spray, _, _ = _sortie_path(setting, s0, s1, first, last)
     lengths = np.hypot(*np.diff(points, axis=0).T)
     return float(lengths[~spray].sum())
 
 
 def _sortie(setting: _Setting, s0: float, s1: float, first: bool, last: bool) -> Sortie:
-    points, spray, altitudes = _sortie_path(setting, s0, s1, first, last)
-    liquid, time = _usage(setting, points, spray, altitudes)
+    points, spray, altitudes, holds = _sortie_path(setting, s0, s1, first, last)
+    liquid, time = _usage(setting, points, spray, altitudes, holds)
     plan = setting.plan
     wet = sprayed_region(points, spray, plan.footprint, altitudes, plan.altitude)
     sub = Plan(

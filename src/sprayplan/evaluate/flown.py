@@ -1,0 +1,97 @@
+"""Figures of a flight as flown: a recorded track or the autopilot model's (metres, m^2, s).
+
+A track is judged like a plan: the footprint swept along every step where the pump ran,
+over the field, its target and its reachable part; how far the vehicle strayed outside the
+field and the eroded field. The same function judges a SITL or real flight's telemetry and
+the autopilot model's simulation (:func:`sprayplan.vehicle.autopilot.fly`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import shapely
+
+from ..core.plan import Plan
+from ..core.track import Track
+from ..geometry.coverage import excursion, robust
+from ..geometry.footprint import erode, reachable
+from ..vehicle.autopilot import AutopilotModel, fly
+from ..vehicle.flight import Vehicle
+
+
+@dataclass(frozen=True)
+class FlownFigures:
+    """What a flight achieved; the pump's pauses and the corners cut are known only for
+    the autopilot model's flights (``None`` for a recorded track)."""
+
+    flight_time_s: float
+    coverage_field: float
+    coverage_reachable: float
+    off_target_area_m2: float
+    excursion_outside_field_m: float
+    excursion_outside_eroded_m: float
+    pump_paused_m: float | None = None  # sprayer commanded on but the pump stopped (m of path)
+    pauses: int | None = None
+    max_corner_cut_m: float | None = None
+
+
+def judge_track(plan: Plan, track: Track) -> FlownFigures:
+    """The figures of ``track``, a flight of ``plan`` (in its field's frame)."""
+    wet = track.wet(plan.footprint, plan.altitude)
+    target = plan.field.target
+    reach = reachable(target, plan.footprint)
+    covered = robust(shapely.intersection, wet, target).area
+    covered_reach = robust(shapely.intersection, wet, reach).area
+    return FlownFigures(
+        flight_time_s=track.duration,
+        coverage_field=covered / target.area,
+        coverage_reachable=covered_reach / reach.area if reach.area > 0 else 1.0,
+        off_target_area_m2=float(robust(shapely.difference, wet, target).area),
+        excursion_outside_field_m=excursion(track.points, plan.field.polygon),
+        excursion_outside_eroded_m=excursion(track.points, erode(plan.field.polygon, plan.footprint)),
+    )
+
+
+def flown_figures(
+    plan: Plan,
+    vehicle: Vehicle | None = None,
+    model: AutopilotModel | None = None,
+    holds: np.ndarray | None = None,
+) -> FlownFigures:
+    """The autopilot model's flight of ``plan`` (``holds`` as in
+    :func:`~sprayplan.vehicle.autopilot.fly`), judged."""
+    return _judged(plan, fly(plan, vehicle, model, holds))
+
+
+def _judged(plan: Plan, flown) -> FlownFigures:
+    ds = np.hypot(*np.diff(flown.points, axis=0).T)
+    sprayed = flown.pumping[:-1] & flown.pumping[1:]
+    lost = flown.commanded[:-1] & ~sprayed
+    starts = np.flatnonzero(lost & ~np.concatenate([[False], lost[:-1]]))
+    return replace(
+        judge_track(plan, flown.track),
+        pump_paused_m=float(ds[lost].sum()),
+        pauses=int(len(starts)),
+        max_corner_cut_m=flown.corner_cut,
+    )
+
+
+def recommend_spray_speed_min(
+    plan: Plan,
+    vehicle: Vehicle | None = None,
+    model: AutopilotModel | None = None,
+    holds: np.ndarray | None = None,
+    tolerance: float = 1e-3,
+) -> tuple[float, FlownFigures]:
+    """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight loses less than
+    ``tolerance`` of reachable coverage against the flight with the pump never pausing."""
+    model = model or AutopilotModel()
+    flown = fly(plan, vehicle, model, holds)
+    best = _judged(plan, flown.with_pump(replace(model, spray_speed_min=0.0)))
+    for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
+        figures = _judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)))
+        if figures.coverage_reachable >= best.coverage_reachable - tolerance:
+            return candidate, figures
+    return 0.0, best

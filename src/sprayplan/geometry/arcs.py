@@ -1,0 +1,157 @@
+"""Fewer, longer legs for the polygonal arcs of a path (ENU metres, radians).
+
+An eroded region's boundary rounds every reflex corner and every obstacle corner with an
+arc of the footprint radius, drawn as many short chords (16 per quarter circle). An
+autopilot flies each leg as its own speed profile from rest to rest (ArduCopter's
+S-curves), so a chain of 25 cm legs is crawled at a fraction of the cruise speed. Such a
+chain is replaced by the polygon of a few of its legs' lines, each new vertex where two
+kept lines cross: the new path lies outside the arc, on the side away from its centre (the
+obstacle or the field's corner), so it stays inside the region the arc bounds, and no
+point of it is further than ``tolerance`` from the old chain. Every new leg is checked to
+lie in the region allowed for it: one for sprayed legs (where the footprint stays on its
+target) and one for the others (where the vehicle may fly).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely.geometry.base import BaseGeometry
+
+ARC_TURN_MAX = math.radians(30.0)
+"""A vertex turning by more than this is a corner, not part of an arc."""
+ARC_TURN_MIN = math.radians(0.05)
+"""A vertex turning by less than this goes straight on (a vertex of a straight stretch)."""
+
+
+def _turns(points: np.ndarray) -> np.ndarray:
+    """Signed heading change (rad) at each interior vertex (counter-clockwise positive)."""
+    a = points[1:-1] - points[:-2]
+    b = points[2:] - points[1:-1]
+    return np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+
+
+def _arc_runs(
+    points: np.ndarray, spray: np.ndarray, altitudes: np.ndarray, short: float
+) -> list[tuple[int, int]]:
+    """``(first, last)`` interior vertex indices of every chain of gentle turns the same
+    way whose legs (those round each of its vertices) are short, share one spray flag and
+    stay at one altitude."""
+    turns = _turns(points)
+    lengths = np.hypot(*np.diff(points, axis=0).T)
+    n = len(points)
+
+    def arc_vertex(k: int, flag: bool, level: float, sign: float) -> bool:
+        return (
+            ARC_TURN_MIN < abs(turns[k - 1]) <= ARC_TURN_MAX
+            and (sign == 0 or np.sign(turns[k - 1]) == sign)
+            and min(lengths[k - 1], lengths[k]) <= short
+            and spray[k - 1] == flag == spray[k]
+            and altitudes[k - 1] == level == altitudes[k] == altitudes[k + 1]
+        )
+
+    runs = []
+    k = 1
+    while k < n - 1:
+        flag, level = spray[k - 1], altitudes[k]
+        if not arc_vertex(k, flag, level, 0.0):
+            k += 1
+            continue
+        sign = np.sign(turns[k - 1])
+        j = k
+        while j + 1 < n - 1 and arc_vertex(j + 1, flag, level, sign):
+            j += 1
+        runs.append((k, j))
+        k = j + 1
+    return runs
+
+
+def _cross(p: np.ndarray, u: np.ndarray, q: np.ndarray, w: np.ndarray) -> np.ndarray | None:
+    """Where the line through ``p`` along ``u`` meets the one through ``q`` along ``w``."""
+    det = u[0] * w[1] - u[1] * w[0]
+    if abs(det) < 1e-12:
+        return None
+    t = ((q[0] - p[0]) * w[1] - (q[1] - p[1]) * w[0]) / det
+    return p + t * u
+
+
+def _simplified_run(points: np.ndarray, first: int, last: int, tolerance: float, allowed, chain) -> list:
+    """New vertices for the arc chain of interior vertices ``first..last``."""
+    legs = list(range(first - 1, last + 1))  # leg i runs from vertex i to i + 1
+    start = points[first - 1]
+    vertices = []
+    i = 0
+    previous = start
+    while i < len(legs) - 1:
+        best = None
+        for j in range(i + 1, len(legs)):
+            a, b = legs[i], legs[j]
+            cross = _cross(points[a], points[a + 1] - points[a], points[b], points[b + 1] - points[b])
+            if cross is None:
+                break
+            if shapely.distance(shapely.points(cross), chain) > tolerance:
+                break
+            segment = shapely.linestrings([previous, cross])
+            if allowed is not None and not shapely.covers(allowed, segment):
+                break
+            best = (j, cross)
+        if best is None:  # consecutive legs meet at their shared vertex: always acceptable
+            best = (i + 1, points[legs[i] + 1])
+        j, cross = best
+        vertices.append(cross)
+        previous = cross
+        i = j
+    end = points[last + 1]
+    if allowed is not None and not shapely.covers(allowed, shapely.linestrings([previous, end])):
+        return [points[k] for k in range(first, last + 1)]  # keep the chain as it was
+    return vertices
+
+
+def simplify_arcs(
+    points: np.ndarray,
+    spray: np.ndarray,
+    altitudes: np.ndarray,
+    tolerance: float,
+    allowed_spraying: BaseGeometry | None = None,
+    allowed_flying: BaseGeometry | None = None,
+    short: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The path with each chain of short legs (at most ``short`` metres) turning gently
+    the same way replaced by fewer legs outside it, within ``tolerance`` metres of it, inside
+    ``allowed_spraying`` where it sprays and ``allowed_flying`` where it does not (see the
+    module's text). Returns waypoints, spray flags and altitudes."""
+    points = np.asarray(points, float)
+    spray = np.asarray(spray, bool)
+    altitudes = np.asarray(altitudes, float)
+    if len(points) < 4 or tolerance <= 0:
+        return points, spray, altitudes
+    runs = _arc_runs(points, spray, altitudes, short)
+    if not runs:
+        return points, spray, altitudes
+    for region in (allowed_spraying, allowed_flying):
+        if region is not None:
+            shapely.prepare(region)
+    out_points, out_spray, out_alt = [points[0]], [], [altitudes[0]]
+    cursor = 0  # last vertex copied
+    for first, last in runs:
+        for k in range(cursor + 1, first):
+            out_points.append(points[k])
+            out_spray.append(spray[k - 1])
+            out_alt.append(altitudes[k])
+        chain = shapely.linestrings(points[first - 1 : last + 2])
+        flag, level = spray[first - 1], altitudes[first]
+        new = _simplified_run(
+            points, first, last, tolerance, allowed_spraying if flag else allowed_flying, chain
+        )
+        for vertex in new:
+            out_points.append(vertex)
+            out_spray.append(flag)
+            out_alt.append(level)
+        cursor = last
+    for k in range(cursor + 1, len(points)):
+        out_points.append(points[k])
+        out_spray.append(spray[k - 1])
+        out_alt.append(altitudes[k])
+    return np.array(out_points), np.array(out_spray, bool), np.array(out_alt)
