@@ -4,8 +4,10 @@ set, interpreter and libraries included), then judged and written as a mission.
 
     python benchmarks/large_field.py
     python benchmarks/large_field.py --methods spray --radius 0.5
+    python benchmarks/large_field.py --methods spray --radius 2.5 --shapes obstacles20
 
-The target (issue 8): under 300 MB peak and a few seconds per plan.
+The targets: under 300 MB peak and a few seconds per plan (issue 8); with 20 obstacles at
+r = 2.5 m, 1 s and 300 MB (issue 18).
 """
 
 from __future__ import annotations
@@ -36,6 +38,16 @@ if shape == "rotated":
     polygon = affinity.rotate(polygon, 17.0, origin=(0, 0))
 elif shape == "obstacles":
     polygon = polygon.difference(box(300, 300, 320, 320)).difference(box(600, 550, 640, 560))
+elif shape == "obstacles20":  # 20 seeded obstacles of 8 m to 40 m, at least 15 m apart
+    rng, holes = np.random.default_rng(7), []
+    while len(holes) < 20:
+        x, y = rng.uniform(50, 900, 2)
+        w, h = rng.uniform(8, 40, 2)
+        hole = box(x, y, x + w, y + h)
+        if all(hole.distance(other) > 15 for other in holes):
+            holes.append(hole)
+    for hole in holes:
+        polygon = polygon.difference(hole)
 field = Field.from_local(polygon, GeodeticPoint(19.4, -99.1))
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 t0 = time.perf_counter()
@@ -74,7 +86,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for shape in args.shapes.split(","):
             for method in args.methods.split(","):
-                if shape == "obstacles" and method == "paper":
+                if shape.startswith("obstacles") and method == "paper":
                     continue  # the paper's method plans convex fields only
                 result = subprocess.run(
                     [sys.executable, "-c", CHILD, method, str(args.radius), tmp, shape],

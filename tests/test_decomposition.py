@@ -9,13 +9,14 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
 
 from sprayplan.experiments.fields import star_with_holes
 from sprayplan.geometry.decompose import is_monotone, monotone_cells
 from sprayplan.geometry.paths import ShortestPaths
+from sprayplan.geometry.region import erode
 from sprayplan.geometry.sweep import SweepFrame
 from sprayplan.geometry.tour import EXACT_TASKS, Variant, _Costs, _greedy, order_tasks
 
@@ -91,6 +92,15 @@ def test_shortest_path_round_a_square_obstacle():
     assert len(straight) == 2
 
 
+def _points_inside(region, rng, count: int = 6) -> np.ndarray:
+    points = []
+    while len(points) < count:
+        p = rng.uniform(-25, 25, 2)
+        if region.contains(shapely.Point(p)):
+            points.append(p)
+    return np.array(points)
+
+
 @settings(deadline=None, max_examples=20)
 @given(st.integers(0, 2**32 - 1))
 def test_shortest_paths_stay_inside_and_are_no_longer_than_any_detour(seed):
@@ -98,13 +108,8 @@ def test_shortest_paths_stay_inside_and_are_no_longer_than_any_detour(seed):
     region = shapely.make_valid(star_with_holes(rng, vertices=10, radius=25.0))
     region = max(getattr(region, "geoms", [region]), key=lambda p: p.area)
     paths = ShortestPaths(region)
-    points = []
-    while len(points) < 6:
-        p = rng.uniform(-25, 25, 2)
-        if region.contains(shapely.Point(p)):
-            points.append(p)
-    points = np.array(points)
-    table = paths.distances(points, points)
+    points = _points_inside(region, rng)
+    table = paths.pairwise(points)
     for i, j in itertools.combinations(range(len(points)), 2):
         path = paths.path(points[i], points[j])
         assert region.buffer(1e-6).covers(LineString(path))
@@ -112,6 +117,26 @@ def test_shortest_paths_stay_inside_and_are_no_longer_than_any_detour(seed):
         assert table[i, j] >= np.hypot(*(points[i] - points[j])) - 1e-9
         for k in range(len(points)):  # triangle inequality: no detour via a third point is shorter
             assert table[i, j] <= table[i, k] + table[k, j] + 1e-6
+
+
+@settings(deadline=None, max_examples=20)
+@given(st.integers(0, 2**32 - 1))
+def test_coarse_arcs_give_paths_inside_and_barely_longer(seed):
+    """With arcs of the eroded region stood for by a few vertices (5 cm), paths stay inside
+    the region itself and are never shorter than the exact ones, and at most 0.3 m longer."""
+    rng = np.random.default_rng(seed)
+    field = shapely.make_valid(star_with_holes(rng, vertices=10, radius=25.0))
+    region = erode(max(getattr(field, "geoms", [field]), key=lambda p: p.area), 2.5)
+    region = max(getattr(region, "geoms", [region]), key=lambda p: p.area)
+    assume(region.area > 50.0)
+    exact, coarse = ShortestPaths(region), ShortestPaths(region, 0.05)
+    assert len(coarse.nodes) <= len(exact.nodes)
+    points = _points_inside(region, rng)
+    fine, rough = exact.pairwise(points), coarse.pairwise(points)
+    assert np.all(rough >= fine - 1e-9)
+    assert np.all(rough <= fine + 0.3)
+    for i, j in itertools.combinations(range(len(points)), 2):
+        assert region.buffer(1e-6).covers(LineString(coarse.path(points[i], points[j])))
 
 
 def test_separate_pieces_have_no_path():
@@ -153,6 +178,15 @@ def test_small_orders_are_exact(seed, count):
     order, cost = order_tasks(tasks, distance, 0, 1)
     assert sorted(t for t, _ in order) == list(range(count))
     assert cost == pytest.approx(_brute_force(tasks, distance, 0, 1))
+
+
+@settings(deadline=None, max_examples=15)
+@given(st.integers(0, 2**32 - 1), st.integers(5, 7))
+def test_dynamic_programme_finds_the_best_of_every_order(seed, count):
+    tasks, distance = _instance(seed, count)
+    _, cost = order_tasks(tasks, distance, 0, 1)
+    costs = _Costs(tasks, distance, 0, 1)
+    assert cost == pytest.approx(min(costs.solve(list(o))[0] for o in itertools.permutations(range(count))))
 
 
 @settings(deadline=None, max_examples=10)

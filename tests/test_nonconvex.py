@@ -169,6 +169,20 @@ def test_random_fields_with_holes_are_covered_without_leaving_the_free_region(po
         assert inside.covers(LineString(mission.waypoints))
 
 
+@settings(deadline=None, max_examples=30)
+@given(fields_with_holes(), st.floats(-0.3, 0.3))
+def test_random_fields_with_holes_and_a_no_spray_strip_are_planned(polygon, where):
+    # 8 of 200 such fields raised "no path inside the region joins these points": the
+    # erosion of the field minus the strip stuck out of the eroded field by millimetres
+    x0, y0, x1, y1 = polygon.bounds
+    middle = (y0 + y1) / 2.0 + where * (y1 - y0)
+    zone = box(x0, middle - 2.0, x1, middle + 2.0)
+    plan = sprayplan.plan(polygon, radius=2.5, no_spray=[zone])
+    figures = _judge(plan)
+    assert figures.coverage_reachable >= 0.995, (polygon.wkt, where)
+    assert _wet(plan).intersection(zone).area <= 1e-3
+
+
 def test_start_outside_the_free_region_is_noted_and_joined():
     field = Polygon(box(0, 0, 30, 30).exterior.coords, [box(10, 10, 20, 20).exterior.coords])
     plan = sprayplan.plan(field, radius=2.0, start=(1.0, 1.0), end=(1.0, 1.0))

@@ -17,13 +17,21 @@ from .core.plan import Plan
 from .core.sprinkler import Paraboloid
 from .errors import FieldError, FootprintTooLargeError, InputError
 from .geometry.footprint import GroundFootprint
-from .geometry.region import QUAD_SEGS, erode, polygons_of
+from .geometry.region import QUAD_SEGS, erode, polygons_of, simplify_inside, simplify_outside, vertex_count
 from .planners import PlanRequest, check_options, get_planner, needs_convex
 from .vehicle.flight import Vehicle
 from .vehicle.sorties import Resources
 
 DEFAULT_METHOD = "spray"
 DEFAULT_ALTITUDE_M = 5.0
+DENSE_VERTICES = 500
+"""A field that is not convex (or a no-spray zone) with more vertices than this, such as a
+GNSS track of its edge, is planned on a conservatively simplified copy (see
+:func:`_simplified`): every wiggle of a noisy track is a reflex vertex the planner must
+route round (2000 such vertices took a minute). Convex fields plan fast at any count."""
+SIMPLIFY_TOLERANCE_M = 0.05
+"""Default for how far (m) a dense field is eroded (a zone grown) before it is simplified
+within half as much: the band it may lose along each edge is at most twice this."""
 
 
 def _point(value: object, name: str) -> np.ndarray | None:
@@ -77,6 +85,7 @@ def plan(
     resources: Resources | None = None,
     refill: object = None,
     no_spray: object = (),
+    simplify: float = SIMPLIFY_TOLERANCE_M,
     **options: object,
 ) -> Plan:
     """Plan coverage of a field by a footprint of ``radius`` metres.
@@ -99,7 +108,9 @@ def plan(
     (tank, battery, application rate) the plan is also cut into ``sorties`` that refill at
     ``refill`` (m; default the take-off point). Parts of the field that cannot be reached
     from the start without leaving the free region come back as ``plan.pieces``, each a
-    mission of its own.
+    mission of its own. A field that is not convex, or a no-spray zone, of more than
+    :data:`DENSE_VERTICES` vertices is planned on a copy simplified within ``simplify`` metres (0: never), the
+    field inside the real one, the zones round the real ones; a note says so.
     """
     field = Field.from_local(polygon)
     if no_spray:
@@ -132,9 +143,9 @@ def plan(
     check_options(method, options)
     start_xy = _point(start, "start")
     end_xy = _point(end, "end")
-    planning = _shrunk(field, margin)
-    region = planning.eroded(radius)
     notes: list[str] = []
+    planning = _shrunk(_simplified(field, simplify, notes), margin)
+    region = planning.eroded(radius)
     hover = partial(
         _hover_plan, field, radius, altitude, vehicle, method, start_xy, end_xy, notes, footprint=footprint
     )
@@ -209,14 +220,50 @@ def plan(
     return result
 
 
+def _metres(value: object, name: str) -> float:
+    """``value`` as a finite number of metres >= 0, else :class:`InputError` naming ``name``."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number of metres, got {value!r}") from None
+    if not math.isfinite(number) or number < 0:
+        raise InputError(f"{name} must be a finite number of metres >= 0, got {value!r}")
+    return number
+
+
+def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
+    """``field`` with each dense polygon simplified conservatively: the field inside the real
+    one, each no-spray zone round the real one, each within ``2 tolerance`` metres of it
+    (:func:`~sprayplan.geometry.region.simplify_inside`); what was done is added to ``notes``."""
+    tolerance = _metres(tolerance, "simplify tolerance")
+    before = vertex_count(field.polygon)
+    dense = before > DENSE_VERTICES and not field.is_convex
+    dense_zones = [vertex_count(z) > DENSE_VERTICES for z in field.no_spray]
+    if tolerance == 0 or not (dense or any(dense_zones)):
+        return field
+    polygon = simplify_inside(field.polygon, tolerance) if dense else field.polygon
+    zones = tuple(
+        simplify_outside(z, tolerance) if dense else z
+        for z, dense in zip(field.no_spray, dense_zones, strict=True)
+    )
+    after = vertex_count(polygon)
+    if after < before:
+        notes.append(
+            f"the field's {before} vertices were simplified to {after} for planning, inside the "
+            f"field and within {2 * tolerance:g} m of its edge (simplify tolerance {tolerance:g} m)"
+        )
+    for k, (z, simple) in enumerate(zip(field.no_spray, zones, strict=True)):
+        if vertex_count(simple) < vertex_count(z):
+            notes.append(
+                f"no-spray zone {k + 1}'s {vertex_count(z)} vertices were simplified to "
+                f"{vertex_count(simple)}, round the zone and within {2 * tolerance:g} m of it"
+            )
+    return Field(polygon, field.origin, field.name, zones)
+
+
 def _shrunk(field: Field, margin: object) -> Field:
     """The field the planner works in: the field eroded by the safety ``margin`` (m)."""
-    try:
-        margin = float(margin)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise InputError(f"margin must be a number of metres, got {margin!r}") from None
-    if not math.isfinite(margin) or margin < 0:
-        raise InputError(f"margin must be a finite number of metres >= 0, got {margin!r}")
+    margin = _metres(margin, "margin")
     if margin == 0:
         return field
     inner = erode(field.polygon, margin)

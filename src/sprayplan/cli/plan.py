@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..api import DEFAULT_METHOD, plan
+from ..api import DEFAULT_METHOD, DENSE_VERTICES, SIMPLIFY_TOLERANCE_M, plan
 from ..errors import InputError
 from ..evaluate import evaluate
 from ..planners import available
@@ -58,6 +58,15 @@ def add_parser(commands) -> None:
         default=0.0,
         metavar="M",
         help="metres added to the erosion for tracking and GPS error (default 0)",
+    )
+    p.add_argument(
+        "--simplify",
+        type=float,
+        default=SIMPLIFY_TOLERANCE_M,
+        metavar="M",
+        help=f"a non-convex field or a zone of more than {DENSE_VERTICES} vertices is planned "
+        f"simplified within 2 M metres, the field inside the real one "
+        f"(default {SIMPLIFY_TOLERANCE_M:g}; 0: never)",
     )
     p.add_argument("--tank", type=float, metavar="LITRES", help="tank volume: cut the plan into sorties")
     p.add_argument("--battery", type=float, metavar="MINUTES", help="usable flight time per battery")
@@ -161,6 +170,7 @@ def run(args: argparse.Namespace) -> int:
         vehicle=Vehicle(speed=args.speed),
         allow_hover=args.allow_hover,
         margin=args.margin,
+        simplify=args.simplify,
         resources=resources(args),
         refill=local(field, args.refill),
         **footprint_keywords(args),

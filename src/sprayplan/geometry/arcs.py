@@ -155,3 +155,72 @@ def simplify_arcs(
         out_spray.append(spray[k - 1])
         out_alt.append(altitudes[k])
     return np.array(out_points), np.array(out_spray, bool), np.array(out_alt)
+
+
+def _distance_to_chain(point: np.ndarray, chain: np.ndarray) -> float:
+    """Distance (m) from ``point`` to the polyline ``chain`` ``(K, 2)``."""
+    if len(chain) == 1:
+        return float(np.hypot(*(point - chain[0])))
+    a, b = chain[:-1], chain[1:]
+    d = b - a
+    length2 = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(length2, 1e-300), 0.0, 1.0)
+    return float(np.hypot(*(a + t[:, None] * d - point).T).min())
+
+
+def coarse_ring(ring: np.ndarray, tolerance: float) -> np.ndarray:
+    """A closed ring ``(N, 2)`` (its region on the left, the first vertex not repeated) with
+    each arc that bends away from the region (a run of right turns of at most
+    :data:`ARC_TURN_MAX` each) replaced by fewer vertices, each where the lines of two of
+    the arc's edges cross, at most ``tolerance`` metres from the arc. The new vertices lie
+    on the region's side of the arc (away from its centre: the obstacle or the corner it
+    rounds), so that a path bending at them round the arc runs along edge lines inside the
+    region; the vertices away from such arcs are kept."""
+    ring = np.asarray(ring, float)
+    n = len(ring)
+    if n < 4 or tolerance <= 0:
+        return ring
+    edges = np.roll(ring, -1, axis=0) - ring  # edge k runs from vertex k to k + 1
+    before = np.roll(edges, 1, axis=0)
+    turns = np.arctan2(
+        before[:, 0] * edges[:, 1] - before[:, 1] * edges[:, 0], np.einsum("ij,ij->i", before, edges)
+    )
+    arc = (turns < -ARC_TURN_MIN) & (turns >= -ARC_TURN_MAX)
+    if not arc.any():
+        return ring
+
+    def run_vertices(lines: list[int]) -> list[np.ndarray]:
+        """Vertices between the kept lines among edges ``lines`` (indices mod n), the first
+        and last always kept."""
+        found, cur = [], 0
+        while cur < len(lines) - 1:
+            best, vertex = cur + 1, ring[(lines[cur] + 1) % n]  # consecutive edges meet at a vertex
+            for b in range(cur + 2, len(lines)):
+                p, q = lines[cur] % n, lines[b] % n
+                cross = _cross(ring[p], edges[p], ring[q], edges[q])
+                chain = ring[[(k % n) for k in range(lines[cur] + 1, lines[b] + 1)]]
+                if cross is None or _distance_to_chain(cross, chain) > tolerance:
+                    break
+                best, vertex = b, cross
+            found.append(vertex)
+            cur = best
+        return found
+
+    if arc.all():  # the whole ring is one arc (a round obstacle)
+        return np.array(run_vertices(list(range(n + 1))))
+    shift = int(np.flatnonzero(~arc)[0])
+    order = [(shift + k) % n for k in range(n)]
+    out, k = [], 0
+    while k < n:
+        vertex = order[k]
+        if not arc[vertex]:
+            out.append(ring[vertex])
+            k += 1
+            continue
+        last = k
+        while last + 1 < n and arc[order[last + 1]]:
+            last += 1
+        first_edge = order[k] - 1  # the edge into the run's first vertex
+        out.extend(run_vertices(list(range(first_edge, first_edge + (last - k) + 2))))
+        k = last + 1
+    return np.array(out)

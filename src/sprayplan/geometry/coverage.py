@@ -164,7 +164,19 @@ def _samples(path: BaseGeometry, region: BaseGeometry) -> np.ndarray:
     """Path vertices, plus points every :data:`EXCURSION_STEP_M` (or more, see
     :data:`EXCURSION_SAMPLES`) on the parts outside ``region``."""
     points = [shapely.get_coordinates(path)]
-    outside = robust(shapely.difference, path, region)
+    segments = [
+        np.stack([xy[:-1], xy[1:]], axis=1)
+        for xy in (np.asarray(line.coords) for line in getattr(path, "geoms", [path]))
+        if len(xy) > 1
+    ]
+    if not segments:
+        return np.concatenate(points)
+    lines = shapely.linestrings(np.concatenate(segments))
+    shapely.prepare(region)
+    leaving = lines[~shapely.covers(region, lines)]  # only these can have points outside
+    if not len(leaving):
+        return np.concatenate(points)
+    outside = robust(shapely.difference, shapely.multilinestrings(leaving), region)
     if not outside.is_empty:
         points.append(shapely.get_coordinates(shapely.segmentize(outside, _sampling_step(outside))))
     return np.concatenate(points)
@@ -179,7 +191,9 @@ def excursion_of(path: BaseGeometry, region: BaseGeometry) -> float:
     if region.is_empty:
         return math.inf
     samples = _samples(path, region)
-    return float(shapely.distance(shapely.points(samples), region).max())
+    shapely.prepare(region)
+    outside = samples[~shapely.covers(region, shapely.points(samples))]
+    return float(shapely.distance(shapely.points(outside), region).max()) if len(outside) else 0.0
 
 
 def footprint_overhang(path: BaseGeometry, field: BaseGeometry, radius: float) -> float:

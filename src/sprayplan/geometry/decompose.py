@@ -2,13 +2,14 @@
 that every line of one direction crosses in a single interval (monotone cells), so that
 back-and-forth lines cover each cell without leaving it.
 
-The region is cut into slabs between consecutive vertex offsets ``v`` (measured across
-the line direction); inside a slab no vertex lies, so each connected piece of the slab is
-a trapezoid. Pieces of neighbouring slabs that share a stretch of their common line are
-adjacent; two adjacent pieces belong to one cell when each is the other's only neighbour
-on that side. Where the region splits or merges (at an obstacle, in a notch) a piece has
-two neighbours and a new cell begins: Choset's critical points, found without classifying
-vertices, so horizontal edges and touching vertices need no special cases.
+The region is cut into slabs between consecutive offsets ``v`` (measured across the line
+direction) of its boundary's local extremes in ``v``; inside a slab the boundary neither
+turns back nor begins, so each connected piece of the slab is monotone. Pieces of
+neighbouring slabs that share a stretch of their common line are adjacent; two adjacent
+pieces belong to one cell when each is the other's only neighbour on that side. Where the
+region splits or merges (at an obstacle, in a notch) a piece has two neighbours and a new
+cell begins: Choset's critical points, found without classifying vertices, so horizontal
+edges and touching vertices need no special cases.
 """
 
 from __future__ import annotations
@@ -44,13 +45,34 @@ def _interval(uv: np.ndarray, level: float, tolerance: float) -> tuple[float, fl
     return float(uv[on, 0].min()), float(uv[on, 0].max())
 
 
+def _critical_levels(uv_region: BaseGeometry, tolerance: float) -> np.ndarray:
+    """The offsets ``v`` (sorted) of the boundary's local extremes in ``v``: a vertex, or a
+    run of vertices at one offset, whose neighbours on both sides lie above it, or both
+    below. Only there does a line of constant ``v`` change how many times it crosses the
+    region, so between two such offsets every piece of the region is monotone."""
+    levels = []
+    for polygon in polygons_of(uv_region):
+        for ring in (polygon.exterior, *polygon.interiors):
+            v = np.asarray(ring.coords)[:-1, 1]
+            changes = np.abs(np.roll(v, -1) - v) > tolerance  # edge k -> k + 1 leaves the offset
+            if not changes.any():
+                levels.append(v[:1])
+                continue
+            runs = v[changes]  # one offset per run of vertices at one offset, in ring order
+            before, after = np.roll(runs, 1), np.roll(runs, -1)
+            extreme = ((before > runs) & (after > runs)) | ((before < runs) & (after < runs))
+            levels.append(runs[extreme])
+    return np.unique(np.concatenate(levels))
+
+
 def _pieces(region: BaseGeometry, frame: SweepFrame) -> tuple[list[_Piece], float]:
-    """The region in the frame, cut into slabs between its vertices' offsets."""
+    """The region in the frame, cut into slabs between the offsets of its critical
+    vertices (:func:`_critical_levels`)."""
     uv_region = shapely.transform(region, frame.to_frame)
     coords = shapely.get_coordinates(uv_region)
     scale = max(float(np.ptp(coords, axis=0).max()), 1.0)
     tolerance = 1e-9 * scale
-    levels = np.unique(coords[:, 1])
+    levels = _critical_levels(uv_region, 100.0 * tolerance)
     levels = levels[np.concatenate([[True], np.diff(levels) > 100.0 * tolerance])]
     u_lo, u_hi = float(coords[:, 0].min()) - 1.0, float(coords[:, 0].max()) + 1.0
     slabs = [box(u_lo, a, u_hi, b) for a, b in zip(levels[:-1], levels[1:], strict=True)]

@@ -11,6 +11,7 @@ footprint scales with ``sqrt(h)`` when the altitude ``h`` changes (the paraboloi
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -95,14 +96,18 @@ def sweep(geometry: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     return apply(np.linalg.inv(t), swept)
 
 
+@functools.lru_cache(maxsize=64)
 def erode(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
-    """Where the footprint's centre may be so that the footprint stays inside ``polygon``."""
+    """Where the footprint's centre may be so that the footprint stays inside ``polygon``
+    (kept for the last fields asked: the judge asks once per flight it judges)."""
     if footprint.is_circle:
         return erode_disc(polygon, footprint.semi_x)
     t = footprint.to_circle_matrix()
     return apply(np.linalg.inv(t), erode_disc(apply(t, polygon), footprint.inscribed_radius))
 
 
+@functools.lru_cache(maxsize=64)
 def reachable(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
-    """Everything a footprint that stays inside ``polygon`` can wet (its opening)."""
+    """Everything a footprint that stays inside ``polygon`` can wet (its opening; kept as
+    :func:`erode` is)."""
     return sweep(erode(polygon, footprint), footprint)

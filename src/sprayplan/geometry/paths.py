@@ -2,29 +2,53 @@
 
 The shortest path between two points of a polygonal region bends only at the region's
 reflex vertices, so it is found on the visibility graph over those vertices (plus the two
-end points): an edge joins every pair that sees each other inside the region, and
-Dijkstra (``scipy.sparse.csgraph``) does the rest. Visibility is tested with shapely on a
-region grown by a hair (``TOLERANCE``), so paths may run along the boundary.
+end points): an edge joins every pair that sees each other inside the region. Visibility
+is tested with shapely on a region grown by a hair (``TOLERANCE``), so paths may run along
+the boundary.
+
+An eroded region's reflex vertices are the many short chords of its arcs (round every
+obstacle and every reflex corner of the field). With a ``tolerance``, each such arc is
+represented by a few vertices on its outer side instead
+(:func:`~sprayplan.geometry.arcs.coarse_ring`), at most ``tolerance`` from it: a path
+round the arc is then at most a few times ``tolerance`` longer, and it is still checked
+against the region itself. The graph's shortest distances between all its vertices are
+found once (Dijkstra, ``scipy.sparse.csgraph``); a query then only needs which vertices
+its two ends see, which is kept per point.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import shapely
-from shapely.geometry import Point
+from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
+
+from .arcs import coarse_ring
 
 TOLERANCE = 1e-7
 
 
-def _reflex_vertices(region: BaseGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _coarse(region: BaseGeometry, tolerance: float) -> list[list[np.ndarray]]:
+    """Each polygon's rings (exterior counter-clockwise, holes clockwise, first vertex not
+    repeated) with their arcs coarsened within ``tolerance``."""
+    polygons = []
+    for polygon in getattr(region, "geoms", [region]):
+        polygon = shapely.orient_polygons(polygon)
+        polygons.append(
+            [
+                coarse_ring(np.asarray(r.coords)[:-1], tolerance)
+                for r in [polygon.exterior, *polygon.interiors]
+            ]
+        )
+    return polygons
+
+
+def _reflex_vertices(rings: list[list[np.ndarray]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where the region's interior angle exceeds 180 degrees, with their ring
     neighbours before and after."""
     found = []
-    for polygon in getattr(region, "geoms", [region]):
-        polygon = shapely.orient_polygons(polygon)  # exterior counter-clockwise, holes clockwise
-        for ring in [polygon.exterior, *polygon.interiors]:
-            xy = np.asarray(ring.coords)[:-1]
+    for polygon in rings:
+        for xy in polygon:
             if len(xy) < 3:
                 continue
             before = np.roll(xy, 1, axis=0)
@@ -51,16 +75,41 @@ def _tangent_at(nodes: np.ndarray, before: np.ndarray, after: np.ndarray, others
     return side_p * side_q >= -1e-12
 
 
-class ShortestPaths:
-    """Shortest paths inside ``region`` between arbitrary points of it."""
+def _min_plus(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``c[i, j] = min_k a[i, k] + b[k, j]`` and the ``k`` reaching it (rows in chunks, so
+    that memory stays near ``a.shape[0] x b.shape[1]``)."""
+    rows, inner = a.shape
+    cols = b.shape[1]
+    best = np.full((rows, cols), np.inf)
+    via = np.zeros((rows, cols), int)
+    chunk = max(1, 4_000_000 // max(inner * cols, 1))
+    for start in range(0, rows, chunk):
+        block = a[start : start + chunk, :, None] + b[None, :, :]
+        via[start : start + chunk] = np.argmin(block, axis=1)
+        best[start : start + chunk] = np.take_along_axis(block, via[start : start + chunk, None, :], 1)[:, 0]
+    return best, via
 
-    def __init__(self, region: BaseGeometry) -> None:
+
+class ShortestPaths:
+    """Shortest paths inside ``region`` between arbitrary points of it, bending at its
+    reflex vertices (its arcs represented within ``tolerance`` metres; see the module's
+    text)."""
+
+    def __init__(self, region: BaseGeometry, tolerance: float = 0.0) -> None:
         self.region = region
         self._inside = shapely.buffer(region, TOLERANCE, quad_segs=1)
         shapely.prepare(self._inside)
-        self.nodes, self._before, self._after = _reflex_vertices(region)
-        tangent = _tangent_at(self.nodes, self._before, self._after, self.nodes)
-        self._graph = self._visibility(self.nodes, self.nodes, tangent & tangent.T)
+        rings = _coarse(region, tolerance)
+        self.nodes, self._before, self._after = _reflex_vertices(rings)
+        # a point between an arc and its coarse vertices may need a leg that is not tangent
+        self._core = shapely.buffer(
+            shapely.union_all([shapely.make_valid(Polygon(r[0], r[1:])) for r in rings if len(r[0]) >= 3]),
+            -TOLERANCE,
+            quad_segs=1,
+        )
+        shapely.prepare(self._core)
+        self._rows: dict[tuple[float, float], np.ndarray] = {}
+        self._between: tuple[np.ndarray, np.ndarray] | None = None
 
     def sees(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Whether each segment ``a[i] -> b[i]`` lies inside the region."""
@@ -81,58 +130,74 @@ class ShortestPaths:
         result[ia[visible], ib[visible]] = np.hypot(*(a[ia[visible]] - b[ib[visible]]).T)
         return result
 
-    def _to_nodes(self, points: np.ndarray) -> np.ndarray:
-        tangent = _tangent_at(self.nodes, self._before, self._after, points)
-        return self._visibility(points, self.nodes, tangent.T)
+    def _graph(self) -> tuple[np.ndarray, np.ndarray]:
+        """Shortest distances between the nodes and the predecessor of each on its path."""
+        if self._between is None:
+            n = len(self.nodes)
+            tangent = _tangent_at(self.nodes, self._before, self._after, self.nodes)
+            dense = self._visibility(self.nodes, self.nodes, tangent & tangent.T)
+            np.fill_diagonal(dense, np.inf)
+            finite = np.isfinite(dense)
+            # here: scipy is most of sprayplan's import time, and only fields with obstacles need it
+            from scipy.sparse import csr_matrix
+            from scipy.sparse.csgraph import dijkstra
+
+            graph = csr_matrix((dense[finite], np.nonzero(finite)), shape=(n, n))
+            distances, predecessors = dijkstra(graph, directed=False, return_predecessors=True)
+            self._between = (distances, predecessors)
+        return self._between
+
+    def _seen(self, points: np.ndarray) -> np.ndarray:
+        """``(len(points), nodes)``: length of the straight leg from each point to each node
+        it sees (inf where it does not), kept per point."""
+        rows = np.empty((len(points), len(self.nodes)))
+        missing = []
+        for k, point in enumerate(points):
+            row = self._rows.get((float(point[0]), float(point[1])))
+            if row is None:
+                missing.append(k)
+            else:
+                rows[k] = row
+        if missing:
+            fresh = points[missing]
+            useful = _tangent_at(self.nodes, self._before, self._after, fresh).T
+            useful[~shapely.contains_xy(self._core, fresh[:, 0], fresh[:, 1])] = True
+            found = self._visibility(fresh, self.nodes, useful)
+            for k, row in zip(missing, found, strict=True):
+                rows[k] = row
+                self._rows[(float(points[k][0]), float(points[k][1]))] = row
+        return rows
 
     def covers(self, point: np.ndarray) -> bool:
         return bool(self._inside.covers(Point(point)))
 
-    def paths_from(
-        self, sources: np.ndarray, targets: np.ndarray, chains: bool = True
-    ) -> tuple[np.ndarray, list[list[np.ndarray]]]:
-        """Distances ``(len(sources), len(targets))`` and the points each path bends at
-        (``(k, 2)`` arrays, ends excluded)."""
-        sources = np.atleast_2d(np.asarray(sources, float))
-        targets = np.atleast_2d(np.asarray(targets, float))
+    def _through_nodes(self, sources: np.ndarray, targets: np.ndarray):
+        """Distances from each source to each target by way of the nodes, with the first
+        and last node of each (-1 where no node path exists)."""
         n = len(self.nodes)
-        ns, nt = len(sources), len(targets)
-        size = n + ns + nt
-        dense = np.full((size, size), np.inf)
-        dense[:n, :n] = self._graph
-        to_nodes_s = self._to_nodes(sources)
-        to_nodes_t = self._to_nodes(targets)
-        dense[n : n + ns, :n] = to_nodes_s
-        dense[:n, n : n + ns] = to_nodes_s.T
-        dense[n + ns :, :n] = to_nodes_t
-        dense[:n, n + ns :] = to_nodes_t.T
-        direct = self._visibility(sources, targets)
-        dense[n : n + ns, n + ns :] = direct
-        dense[n + ns :, n : n + ns] = direct.T
-        np.fill_diagonal(dense, np.inf)
-        finite = np.isfinite(dense)
-        # here: scipy is most of sprayplan's import time, and only fields with obstacles need it
-        from scipy.sparse import csr_matrix
-        from scipy.sparse.csgraph import dijkstra
+        if n == 0:
+            empty = np.full((len(sources), len(targets)), -1)
+            return np.full((len(sources), len(targets)), np.inf), empty, empty
+        between, _ = self._graph()
+        to_first, first = _min_plus(self._seen(sources), between)  # source -> node j, via node first
+        total, last = _min_plus(to_first, self._seen(targets).T)  # then node last -> target
+        first_node = np.take_along_axis(first, last, axis=1)
+        return total, first_node, last
 
-        graph = csr_matrix((dense[finite], np.nonzero(finite)), shape=dense.shape)
-        distances, predecessors = dijkstra(
-            graph, directed=False, indices=np.arange(n, n + ns), return_predecessors=True
-        )
-        if not chains:
-            return distances[:, n + ns :], []
-        points = np.vstack([self.nodes, sources, targets])
-        found = []
-        for i in range(ns):
-            row = []
-            for j in range(nt):
-                node, via = predecessors[i, n + ns + j], []
-                while node >= 0 and node != n + i:
-                    via.append(node)
-                    node = predecessors[i, node]
-                row.append(points[via[::-1]].reshape(-1, 2))
-            found.append(row)
-        return distances[:, n + ns :], found
+    def pairwise(self, points: np.ndarray) -> np.ndarray:
+        """Shortest-path distances (m) between every two of ``points`` (inf where
+        disconnected); a straight leg is tested only once per pair, and only where it would
+        be shorter than the way through the nodes."""
+        points = np.atleast_2d(np.asarray(points, float))
+        result = self._through_nodes(points, points)[0]
+        i, j = np.triu_indices(len(points), 1)
+        straight = np.hypot(*(points[i] - points[j]).T)
+        shorter = straight < result[i, j]
+        i, j, straight = i[shorter], j[shorter], straight[shorter]
+        seen = self.sees(points[i], points[j])
+        result[i[seen], j[seen]] = result[j[seen], i[seen]] = straight[seen]
+        np.fill_diagonal(result, 0.0)
+        return result
 
     def path(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The shortest path from ``a`` to ``b`` inside the region, ``(k, 2)`` with both ends;
@@ -140,11 +205,12 @@ class ShortestPaths:
         a, b = np.asarray(a, float), np.asarray(b, float)
         if self.sees(a, b)[0]:
             return np.array([a, b])
-        distances, chains = self.paths_from(a, b)
-        if not np.isfinite(distances[0, 0]):
+        total, first, last = self._through_nodes(a[None], b[None])
+        if not np.isfinite(total[0, 0]):
             raise ValueError("no path inside the region joins these points")
-        return np.vstack([a, chains[0][0], b])
-
-    def distances(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Shortest-path distances (m) between point sets (inf where disconnected)."""
-        return self.paths_from(sources, targets, chains=False)[0]
+        _, predecessors = self._graph()
+        i, j = int(first[0, 0]), int(last[0, 0])
+        via = [j]
+        while via[-1] != i:
+            via.append(int(predecessors[i, via[-1]]))
+        return np.vstack([a, self.nodes[via[::-1]], b])

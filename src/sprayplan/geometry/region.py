@@ -132,6 +132,21 @@ ARC_SAFETY = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
 every chord ``r`` away."""
 
 
+def _distances_to(points: np.ndarray, lines: BaseGeometry) -> np.ndarray:
+    """Distance (m) from each point ``(M, 2)`` to the nearest of ``lines``' segments, found
+    through a tree of the segments (``shapely.distance`` to one geometry of ``N`` vertices
+    costs ``O(N)`` per point)."""
+    segments = []
+    for line in getattr(lines, "geoms", [lines]):
+        xy = np.asarray(line.coords)
+        segments.append(np.stack([xy[:-1], xy[1:]], axis=1))
+    tree = shapely.STRtree(shapely.linestrings(np.concatenate(segments)))
+    (which, _), found = tree.query_nearest(shapely.points(points), return_distance=True, all_matches=False)
+    result = np.full(len(points), np.inf)
+    np.minimum.at(result, which, found)
+    return result
+
+
 def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
     """GEOS's erosion of a non-convex polygon, made conservative: every point at least
     ``radius`` from the boundary. The distance is raised by :data:`ARC_SAFETY` for the
@@ -144,13 +159,13 @@ def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
         eroded = shapely.buffer(polygon, -distance, quad_segs=QUAD_SEGS)
         if eroded.is_empty:
             return Polygon()
-        depth = float(shapely.distance(shapely.points(shapely.get_coordinates(eroded)), boundary).min())
+        depth = float(_distances_to(shapely.get_coordinates(eroded), boundary).min())
         shortfall = radius * ARC_SAFETY - depth
         if shortfall <= 1e-9 * radius:
             break
         distance += shortfall
     parts = polygons_of(eroded)
-    depths = shapely.distance(np.array([p.representative_point() for p in parts]), boundary)
+    depths = _distances_to(shapely.get_coordinates([p.representative_point() for p in parts]), boundary)
     kept = [p for p, d in zip(parts, depths, strict=True) if d >= radius * (1.0 - 1e-6)]
     if len(kept) == len(parts):
         return eroded
@@ -204,3 +219,31 @@ def convex_ring(polygon: BaseGeometry) -> np.ndarray:
     scale = max(float(np.ptp(ring, axis=0).max()), 1.0) if len(ring) else 1.0
     keep = np.linalg.norm(ring - cyclic_previous(ring), axis=1) > 1e-9 * scale
     return ring[keep]
+
+
+def vertex_count(geometry: BaseGeometry) -> int:
+    """Vertices of a polygonal geometry's rings (each ring's closing repeat not counted)."""
+    return sum(len(r.coords) - 1 for p in polygons_of(geometry) for r in [p.exterior, *p.interiors])
+
+
+def simplify_inside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
+    """A polygon with fewer vertices that lies inside ``polygon`` (m) and contains the
+    polygon eroded by ``2 tolerance``: the polygon eroded by ``tolerance``, then
+    simplified (Douglas-Peucker, topology kept) within half of it, which moves no point of
+    a ring further than that. ``polygon`` itself when the result would not lie inside it
+    (checked)."""
+    simplified = shapely.simplify(erode(polygon, tolerance), tolerance / 2.0, preserve_topology=True)
+    if simplified.is_empty or not simplified.is_valid or not polygon.covers(simplified):
+        return polygon
+    return simplified
+
+
+def simplify_outside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
+    """A polygon with fewer vertices that contains ``polygon`` (m), within ``2 tolerance``
+    of it (grown by ``tolerance``, then simplified within half of it); ``polygon`` when not
+    (checked)."""
+    grown = shapely.buffer(polygon, tolerance, quad_segs=QUAD_SEGS)
+    simplified = shapely.simplify(grown, tolerance / 2.0, preserve_topology=True)
+    if simplified.is_empty or not simplified.is_valid or not simplified.covers(polygon):
+        return polygon
+    return simplified

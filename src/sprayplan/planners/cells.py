@@ -5,7 +5,7 @@ circle, as in :mod:`.spray`):
 
 - ``F = erode(field, r)`` (holes grown by ``r``): the *free region*, where the vehicle may
   fly, sprayer on or off, without its footprint touching an obstacle or leaving the field;
-- ``S = erode(field − no-spray zones, r)``: where it may fly with the sprayer on;
+- ``S = erode(field − no-spray zones, r)`` (within ``F``): where it may fly with the sprayer on;
 - ``I = erode(S, r)``: what a sprayed walk along all of ``S``'s boundary leaves dry.
 
 The design is the convex spray planner's, generalised. Every ring of ``∂S`` (outer
@@ -19,7 +19,7 @@ cell, so inside ``S``; consecutive lines are joined by the shortest path inside 
 
 Rings and cells are tasks; each can be flown several ways (a cell from any of its four
 corners, a ring entered at any point). :func:`~sprayplan.geometry.tour.order_tasks` picks the order
-and the ways (exactly for up to six tasks), with transits as shortest paths inside ``F``
+and the ways (exactly for up to nine tasks), with transits as shortest paths inside ``F``
 (:class:`~sprayplan.geometry.paths.ShortestPaths`), sprayer off. The decomposition is tried for the
 region's dominant edge directions and the fastest plan by the flight-time model is kept.
 
@@ -74,8 +74,17 @@ class Regions:
 
 
 def regions(field: BaseGeometry, target: BaseGeometry, radius: float) -> Regions:
+    free = erode(field, radius)
     spray = erode(target, radius)
-    return Regions(erode(field, radius), spray, erode(spray, radius), radius)
+    if not target.equals(field):
+        # GEOS simplifies what it erodes by up to 1 % of r, so the two erosions may differ
+        # by millimetres: where the sprayer may be on must lie where the vehicle may fly
+        try:
+            inside = shapely.intersection(spray, free)
+        except shapely.errors.GEOSException:  # GEOS cannot node them in floating point
+            inside = shapely.intersection(spray, free, grid_size=OVERLAY_GRID_M)
+        spray = shapely.union_all(polygons_of(inside))
+    return Regions(free, spray, erode(spray, radius), radius)
 
 
 def dominant_directions(region: BaseGeometry, count: int = DIRECTIONS) -> list[float]:
@@ -156,8 +165,23 @@ def _best_cell(polygon: Polygon, angles: list[float], radius: float, known: floa
     """The cell swept in its best direction: fewest lines, then least line length, among the
     directions it is monotone in (``known``: one it is known to be monotone in, as a cell of
     a decomposition in that direction is, whatever its micrometre wiggles)."""
-    options = [_cell(polygon, a, radius) for a in angles if a == known or is_monotone(polygon, a)]
-    return min(options, key=lambda c: (c.lines, c.line_length))
+    xy = shapely.get_coordinates(polygon)
+    counts = [_line_count(xy, a, radius) for a in angles]
+    for count in sorted(set(counts)):  # the line count needs only the cell's width
+        options = [
+            _cell(polygon, a, radius)
+            for a, c in zip(angles, counts, strict=True)
+            if c == count and (a == known or is_monotone(polygon, a))
+        ]
+        if options:
+            return min(options, key=lambda c: c.line_length)
+    raise ValueError("the cell is monotone in none of the directions")
+
+
+def _line_count(xy: np.ndarray, angle: float, radius: float) -> int:
+    """Lines :func:`strip_segments` gives a cell of vertices ``xy`` in direction ``angle``."""
+    v = SweepFrame((0.0, 0.0), angle).to_frame(xy)[:, 1]
+    return len(even_offsets(float(v.min()), float(v.max()), 2.0 * radius))
 
 
 def _touching(a: Polygon, b: Polygon) -> float:
@@ -229,12 +253,20 @@ class Task:
     kind: str
 
 
+LINK_TOLERANCE = 0.005
+"""How far (x radius) the vertices standing for an arc of ``S`` or ``F`` in the shortest
+paths may lie from it (:func:`~sprayplan.geometry.arcs.coarse_ring`): a transit round an
+arc is then at most a few times this longer, and far fewer vertices make it fast."""
+
+
 class Links:
-    """Shortest paths inside ``S`` (sprayed joins) and ``F`` (dry transits)."""
+    """Shortest paths inside ``S`` (sprayed joins) and ``F`` (dry transits), made once per
+    piece and shared by every direction and design (one when ``S`` is ``F``)."""
 
     def __init__(self, reg: Regions) -> None:
-        self.spray = ShortestPaths(reg.spray)
-        self.free = ShortestPaths(reg.free)
+        tolerance = LINK_TOLERANCE * reg.radius
+        self.free = ShortestPaths(reg.free, tolerance)
+        self.spray = self.free if reg.spray.equals(reg.free) else ShortestPaths(reg.spray, tolerance)
 
     def join(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Path from ``a`` to ``b`` inside ``S`` (through ``F`` where ``S`` does not join them)."""
@@ -263,18 +295,35 @@ def ring_task(ring: Ring, near: np.ndarray) -> Task:
 
 
 def cell_task(cell: Cell, links: Links) -> Task:
-    """The cell's lines flown back and forth, from either side and either end."""
+    """The cell's lines flown back and forth, from either side and either end.
+
+    Whatever the way, consecutive lines are joined at their low ends or at their high ends,
+    so the ``2 (L - 1)`` joins are found once (those in sight of each other at once)."""
+    count = cell.lines
+    sides = np.stack([cell.lo, cell.hi])  # (2, L, 2)
+    joins: dict[tuple[int, int], np.ndarray] = {}
+    if count > 1:
+        a = sides[:, :-1].reshape(-1, 2)
+        b = sides[:, 1:].reshape(-1, 2)
+        direct = links.spray.sees(a, b)
+        for flat, (p, q, seen) in enumerate(zip(a, b, direct, strict=True)):
+            side, k = divmod(flat, count - 1)
+            joins[(side, k)] = np.empty((0, 2)) if seen else links.join(p, q)[1:-1]
     entries, exits, legs = [], [], []
     for reverse in (False, True):
         for first_forward in (True, False):
-            order = range(cell.lines - 1, -1, -1) if reverse else range(cell.lines)
+            order = range(count - 1, -1, -1) if reverse else range(count)
             forward = first_forward
             points: list[np.ndarray] = []
+            previous = None
             for k in order:
                 a, b = (cell.lo[k], cell.hi[k]) if forward else (cell.hi[k], cell.lo[k])
-                if points:
-                    points.extend(links.join(points[-1], a)[1:-1])
+                if previous is not None:
+                    side = 0 if forward else 1  # the side this line starts at, where the last ended
+                    between = joins[(side, min(previous, k))]
+                    points.extend(between if k > previous else between[::-1])
                 points.extend([a, b])
+                previous = k
                 forward = not forward
             entries.append(points[0])
             exits.append(points[-1])
@@ -307,7 +356,7 @@ def _route(
         index.append(rows)
     table, inverse = np.unique(np.round(np.array(points), 9), axis=0, return_inverse=True)
     inverse = inverse.reshape(-1)
-    distance = links.free.distances(table, table)[np.ix_(inverse, inverse)]
+    distance = links.free.pairwise(table)[np.ix_(inverse, inverse)]
     variants = [
         [Variant(e, x, sum(path_length(leg.points) for leg in task.legs[k])) for k, (e, x) in enumerate(rows)]
         for task, rows in zip(tasks, index, strict=True)
@@ -325,22 +374,33 @@ def _route(
     return path.build()
 
 
+RING_NEIGHBOURS = 8
+"""A ring is entered where it comes closest to at most this many other tasks (rings or
+cells), the nearest ones: a route passes from a ring to one of its neighbours, and fewer
+ways to fly each ring keep the order search fast on fields with many obstacles."""
+
+
 def _ring_tasks(reg: Regions, near: np.ndarray, groups: list[np.ndarray]) -> list[Task]:
     """A task per ring of ``∂S``, entered where it comes closest to each point of ``near``,
-    to the nearest point of each of ``groups`` (the ends of another task) and to each other
-    ring."""
+    and to the nearest :data:`RING_NEIGHBOURS` of the other rings and of ``groups`` (the
+    ends of another task), at the ring's point nearest a ring or a group's point nearest
+    the ring."""
     rings = _rings_of(reg.spray)
     lines = [LinearRing(r.vertices) for r in rings]
     tasks = []
     for k, ring in enumerate(rings):
-        closest = [
-            np.asarray(nearest_points(lines[k], other)[0].coords[0])
-            for j, other in enumerate(lines)
-            if j != k
+        others = [other for j, other in enumerate(lines) if j != k]
+        found = [(float(lines[k].distance(other)), j) for j, other in enumerate(others)]
+        found += [
+            (float(shapely.distance(lines[k], shapely.points(g)).min()), -1 - j) for j, g in enumerate(groups)
         ]
-        for group in groups:
-            gaps = shapely.distance(lines[k], shapely.points(group))
-            closest.append(group[int(np.argmin(gaps))])
+        closest = []
+        for _, j in sorted(found)[:RING_NEIGHBOURS]:
+            if j >= 0:
+                closest.append(np.asarray(nearest_points(lines[k], others[j])[0].coords[0]))
+            else:
+                group = groups[-1 - j]
+                closest.append(group[int(np.argmin(shapely.distance(lines[k], shapely.points(group))))])
         tasks.append(ring_task(ring, np.vstack([near, *closest]) if closest else near))
     return tasks
 
@@ -388,10 +448,9 @@ def _lines_inside(cell: Cell, inside: BaseGeometry, radius: float) -> list[Cell]
     return [Cell(cell.polygon, cell.angle, lo[keep], hi[keep]), *extra]
 
 
-def cells_routes(reg: Regions, start, end, angles: list[float] | None = None):
+def cells_routes(reg: Regions, links: Links, start, end, angles: list[float] | None = None):
     """Ring-and-cells routes of one piece of the free region, one per decomposition
     direction: ``(points, spray, details)`` in the plane."""
-    links = Links(reg)
     angles = angles or dominant_directions(reg.inner if not reg.inner.is_empty else reg.spray)
     core = shapely.buffer(reg.spray, -1e-7, quad_segs=1)  # cut ends stay strictly inside
     shapely.prepare(core)
@@ -413,10 +472,9 @@ def cells_routes(reg: Regions, start, end, angles: list[float] | None = None):
         yield points, spray, details
 
 
-def pieces_routes(reg: Regions, start, end, angles: list[float] | None = None):
+def pieces_routes(reg: Regions, links: Links, start, end, angles: list[float] | None = None):
     """The rings, then one direction's lines over all of ``I`` in sweep order: ``(points,
     spray, details)`` in the plane."""
-    links = Links(reg)
     angles = angles or dominant_directions(reg.inner if not reg.inner.is_empty else reg.spray)
     inside = shapely.buffer(reg.spray, 1e-7, quad_segs=1)
     for angle in angles:
@@ -604,7 +662,8 @@ def _best(
     s_in, e_in = _inside_point(piece.free, start), _inside_point(piece.free, end)
     found = []
     designs = list(ROUTES) if design == "best" else [design]
-    routes = (route for name in designs for route in ROUTES[name](piece, s_in, e_in, plane.angles))
+    links = Links(piece)
+    routes = (route for name in designs for route in ROUTES[name](piece, links, s_in, e_in, plane.angles))
     spraying = shapely.buffer(piece.spray, ARC_SLACK_M * plane.radius, quad_segs=2)
     flying = shapely.buffer(piece.free, ARC_SLACK_M * plane.radius, quad_segs=2)
     for points, spray, details in routes:

@@ -424,15 +424,18 @@ def fly(
     position = np.tile(points3[0], (len(time), 1))
     velocity = np.zeros((len(time), 3))
     acceleration = np.zeros((len(time), 3))
+    finished = np.zeros((len(time) + 1, 3))  # legs done by each sample, summed below
     for leg in legs:
-        t = time - leg.start
-        active = (t > 0) & (t < leg.profile.duration)
-        done = t >= leg.profile.duration
-        s, v, a = leg.profile.at(t[active])
-        position[active] += np.outer(s, leg.direction)
-        velocity[active] += np.outer(v, leg.direction)
-        acceleration[active] += np.outer(a, leg.direction)
-        position[done] += leg.profile.length * leg.direction
+        # time is uniform: the leg is under way over one slice of samples, done after it
+        first = int(np.searchsorted(time, leg.start, side="right"))
+        end = int(np.searchsorted(time, leg.start + leg.profile.duration, side="left"))
+        t = time[first:end] - leg.start
+        s, v, a = leg.profile.at(t)
+        position[first:end] += np.outer(s, leg.direction)
+        velocity[first:end] += np.outer(v, leg.direction)
+        acceleration[first:end] += np.outer(a, leg.direction)
+        finished[end] += leg.profile.length * leg.direction
+    position += np.cumsum(finished, axis=0)[:-1]
     if model.tracking_lag > 0:
         position[:, :2] += _cross_track(time, position[:, :2], velocity[:, :2], acceleration[:, :2], model)
     for leg in legs:  # the overshoot of every stop at a held waypoint, onto its corner

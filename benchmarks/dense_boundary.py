@@ -1,0 +1,83 @@
+"""``sprayplan plan`` end to end on a dense boundary, such as a tractor's GNSS track of a
+field's edge: read, plan, judge, the autopilot model's flights, every mission file and the
+picture written, in a fresh process, with its wall time and peak memory.
+
+    python benchmarks/dense_boundary.py                       # 1,000 and 10,000 vertices
+    python benchmarks/dense_boundary.py --vertices 10000
+
+The field: a 300 m x 200 m rounded rectangle (a superellipse) traced by as many fixes as
+``--vertices``, each off the curve by 3 mm of seeded noise (a tenth of the spacing where
+that is less), in WGS84 GeoJSON. The plan is
+made on a copy simplified within 5 cm, inside the real field (its note is printed), and
+judged on the real one. Target (issue 18): 10,000 vertices in 2 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+ORIGIN = (52.0, 5.0)  # lat, lon (deg)
+
+
+def write_field(path: Path, vertices: int, seed: int = 1) -> None:
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
+    x = 150.0 * np.sign(np.cos(t)) * np.abs(np.cos(t)) ** 0.3
+    y = 100.0 * np.sign(np.sin(t)) * np.abs(np.sin(t)) ** 0.3
+    noise = min(0.003, 900.0 / vertices / 10.0)  # 3 mm, less where fixes are closer than 3 cm
+    xy = np.column_stack([x, y]) + rng.normal(0.0, noise, (vertices, 2))
+    if not shapely.Polygon(xy).is_valid:
+        raise SystemExit("the generated boundary crosses itself: use fewer vertices")
+    lat = ORIGIN[0] + xy[:, 1] / 111_320.0
+    lon = ORIGIN[1] + xy[:, 0] / (111_320.0 * np.cos(np.radians(ORIGIN[0])))
+    ring = np.column_stack([lon, lat]).tolist()
+    path.write_text(json.dumps({"type": "Polygon", "coordinates": [[*ring, ring[0]]]}))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vertices", default="1000,10000", help="comma-separated counts")
+    parser.add_argument("--radius", type=float, default=2.5)
+    args = parser.parse_args()
+    print(
+        f"# sprayplan plan end to end on a dense boundary, r = {args.radius:g} m, {datetime.date.today()}\n"
+    )
+    print("| vertices | wall (s) | peak RSS (MB) | note |")
+    print("|---:|---:|---:|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for count in (int(v) for v in args.vertices.split(",")):
+            field = folder / f"edge-{count}.geojson"
+            write_field(field, count)
+            outputs = [f"-o={folder / 'plan.geojson'}", f"--png={folder / 'plan.png'}"]
+            outputs += [f"--mission={folder / ('mission' + s)}" for s in (".waypoints", ".plan", ".kml")]
+            command = [sys.executable, "-c", CHILD, str(field), str(args.radius), *outputs]
+            start = time.perf_counter()
+            done = subprocess.run(command, capture_output=True, text=True, check=True)
+            wall = time.perf_counter() - start
+            peak = json.loads(done.stdout.strip().splitlines()[-1])["peak_mb"]
+            note = next((line[6:] for line in done.stdout.splitlines() if line.startswith("note: ")), "")
+            print(f"| {count} | {wall:.2f} | {peak:.0f} | {note} |", flush=True)
+
+
+CHILD = r"""
+import json, resource, sys
+from sprayplan.cli import main
+field, radius, *outputs = sys.argv[1:]
+code = main(["plan", field, "--radius", radius, *outputs])
+print(json.dumps({"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+sys.exit(code)
+"""
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,76 @@
+"""Dense boundaries (a GNSS track of a field's edge): planned on a copy simplified
+conservatively, judged on the real field."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Polygon, box
+
+import sprayplan
+from sprayplan.api import DENSE_VERTICES
+from sprayplan.core.field import Field
+from sprayplan.errors import InputError
+from sprayplan.evaluate import evaluate
+from sprayplan.geometry.region import erode, simplify_inside, simplify_outside, vertex_count
+
+
+def _track(vertices: int, seed: int, noise: float = 0.003, hole: bool = False) -> Polygon:
+    """A rounded 120 m x 80 m field traced by ``vertices`` noisy fixes (m)."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
+    x = 60.0 * np.sign(np.cos(t)) * np.abs(np.cos(t)) ** 0.4
+    y = 40.0 * np.sign(np.sin(t)) * np.abs(np.sin(t)) ** 0.4
+    shell = np.column_stack([x, y]) + rng.normal(0.0, noise, (vertices, 2))
+    holes = (
+        [shapely.Point(rng.uniform(-20, 20), rng.uniform(-10, 10)).buffer(4.0, 64).exterior.coords]
+        if hole
+        else []
+    )
+    return Polygon(shell, holes)
+
+
+@settings(deadline=None, max_examples=8)
+@given(st.integers(0, 2**32 - 1), st.integers(2500, 4000), st.floats(0.02, 0.2), st.booleans())
+def test_simplified_field_lies_inside_and_loses_at_most_twice_the_tolerance(seed, vertices, tolerance, hole):
+    field = _track(vertices, seed, hole=hole)
+    assert field.is_valid
+    simple = simplify_inside(field, tolerance)
+    assert vertex_count(simple) < vertex_count(field) / 2
+    assert field.covers(simple)
+    assert simple.buffer(1e-9).covers(erode(field, 2.0 * tolerance))
+
+
+@settings(deadline=None, max_examples=8)
+@given(st.integers(0, 2**32 - 1), st.floats(0.02, 0.2))
+def test_simplified_zone_lies_round_the_real_one(seed, tolerance):
+    zone = _track(3000, seed)  # any dense polygon
+    simple = simplify_outside(zone, tolerance)
+    assert vertex_count(simple) < vertex_count(zone)
+    assert simple.covers(zone)
+    assert zone.buffer(2.0 * tolerance).covers(simple)
+
+
+def test_dense_field_is_planned_on_a_simplified_copy_and_judged_on_the_real_one():
+    field = _track(3 * DENSE_VERTICES, seed=4)
+    plan = sprayplan.plan(field, radius=2.5)
+    assert any("simplified" in note and "inside the field" in note for note in plan.notes)
+    assert plan.field.polygon.equals(Field.from_local(field).polygon)  # the real field, judged
+    figures = evaluate(plan)  # on the real field
+    assert figures.excursion_outside_eroded_m <= 1e-6
+    assert figures.coverage_reachable >= 0.995
+    assert erode(field, 2.5).buffer(1e-6).covers(LineString(plan.waypoints))
+
+
+def test_sparse_fields_are_not_simplified():
+    plan = sprayplan.plan(box(0, 0, 40, 30), radius=2.5)
+    assert not any("simplified" in note for note in plan.notes)
+
+
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), "much"])
+def test_bad_simplify_tolerance_is_refused(bad):
+    with pytest.raises(InputError, match="simplify tolerance"):
+        sprayplan.plan(_track(3 * DENSE_VERTICES, seed=1), radius=2.5, simplify=bad)
