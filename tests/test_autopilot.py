@@ -18,7 +18,7 @@ from sprayplan.evaluate import evaluate
 from sprayplan.evaluate.flown import flown_figures, recommend_spray_speed_min
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
-from sprayplan.vehicle.autopilot import AutopilotModel, corner_stops, fly, schedule
+from sprayplan.vehicle.autopilot import AutopilotModel, _chase_filters, _filtered, corner_stops, fly, schedule
 from sprayplan.vehicle.scurve import Limits, profile, snap_limit
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
@@ -181,3 +181,28 @@ def test_margin_keeps_the_path_further_in():
     with pytest.raises(sprayplan.InputError, match="margin"):
         sprayplan.plan(field, radius=3.0, margin=-1)
     assert math.isfinite(evaluate(safe).flight_time_s)
+
+
+@settings(deadline=None, max_examples=20)
+@given(
+    st.floats(0.3, 3.0),
+    st.floats(0.5, 6.0),
+    st.floats(0.05, 1.0),
+    st.floats(0.01, 0.2),
+    st.integers(0, 2**32 - 1),
+)
+def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
+    """The chase filters (discretised and run without scipy.signal) agree with scipy.signal's
+    cont2discrete, ss2tf and lfilter, the reference implementation."""
+    from scipy import signal
+
+    a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
+    b = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [kv * kp / tau, kv / tau, 1.0 / tau]])
+    ad, bd, cd, dd, _ = signal.cont2discrete((a, b, np.array([[1.0, 0.0, 0.0]]), np.zeros((1, 3))), step)
+    u = np.random.default_rng(seed).normal(size=2000).cumsum()
+    for k, (num, den) in enumerate(_chase_filters(kp, kv, tau, step)):
+        ref_num, ref_den = signal.ss2tf(ad, bd, cd, dd, input=k)
+        assert np.allclose(num, np.ravel(ref_num), atol=1e-12)
+        assert np.allclose(den, np.ravel(ref_den), atol=1e-12)
+        reference = signal.lfilter(np.ravel(ref_num), np.ravel(ref_den), u)
+        assert np.allclose(_filtered(num, den, u), reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())

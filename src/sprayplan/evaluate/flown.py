@@ -14,8 +14,8 @@ import numpy as np
 import shapely
 
 from ..core.plan import Plan
-from ..core.track import Track
-from ..geometry.coverage import excursion, robust
+from ..core.track import TOLERANCE_M, Track
+from ..geometry.coverage import as_line, excursion_of, robust
 from ..geometry.footprint import erode, reachable
 from ..vehicle.autopilot import AutopilotModel, fly
 from ..vehicle.flight import Vehicle
@@ -38,8 +38,12 @@ class FlownFigures:
 
 
 def judge_track(plan: Plan, track: Track) -> FlownFigures:
-    """The figures of ``track``, a flight of ``plan`` (in its field's frame)."""
+    """The figures of ``track``, a flight of ``plan`` (in its field's frame); its sampled
+    path is measured as the polyline within :data:`~sprayplan.core.track.TOLERANCE_M` of the
+    samples (the wet ground as in :meth:`~sprayplan.core.track.Track.wet`, the excursions to
+    within that)."""
     wet = track.wet(plan.footprint, plan.altitude)
+    path = shapely.simplify(as_line(track.points), TOLERANCE_M, preserve_topology=False)
     target = plan.field.target
     reach = reachable(target, plan.footprint)
     covered = robust(shapely.intersection, wet, target).area
@@ -49,8 +53,8 @@ def judge_track(plan: Plan, track: Track) -> FlownFigures:
         coverage_field=covered / target.area,
         coverage_reachable=covered_reach / reach.area if reach.area > 0 else 1.0,
         off_target_area_m2=float(robust(shapely.difference, wet, target).area),
-        excursion_outside_field_m=excursion(track.points, plan.field.polygon),
-        excursion_outside_eroded_m=excursion(track.points, erode(plan.field.polygon, plan.footprint)),
+        excursion_outside_field_m=excursion_of(path, plan.field.polygon),
+        excursion_outside_eroded_m=excursion_of(path, erode(plan.field.polygon, plan.footprint)),
     )
 
 

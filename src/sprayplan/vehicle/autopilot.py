@@ -468,8 +468,6 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
     with the lag ``tau``, a linear system run over the whole flight at once as three
     digital filters; of the difference only the part across the target's direction of
     travel is kept."""
-    from scipy import signal
-
     step = float(time[1] - time[0])
     filters = _chase_filters(model.psc_posxy_p, model.psc_velxy_p, model.tracking_lag, step)
     chased = np.empty_like(target)
@@ -477,7 +475,7 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
         offset = target[:, axis] - target[0, axis]  # from rest at the start
         inputs = (offset, velocity[:, axis], acceleration[:, axis])
         chased[:, axis] = target[0, axis] + sum(
-            signal.lfilter(b, a, u) for (b, a), u in zip(filters, inputs, strict=True)
+            _filtered(b, a, u) for (b, a), u in zip(filters, inputs, strict=True)
         )
     speed = np.hypot(velocity[:, 0], velocity[:, 1])
     moving = speed > 0.05
@@ -487,22 +485,40 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
     return normal * across[:, None]
 
 
+def _filtered(b: np.ndarray, a: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The digital filter ``b / a`` run over ``u`` from rest (as ``scipy.signal.lfilter``):
+    ``sum_i a_i y[n - i] = sum_i b_i u[n - i]`` solved as one banded lower-triangular
+    system (LAPACK), without importing ``scipy.signal`` (0.7 s, more than a plan)."""
+    from scipy.linalg import solve_banded
+
+    order = len(a) - 1
+    rhs = np.convolve(u, b)[: len(u)]
+    bands = np.zeros((order + 1, len(u)))
+    for i, coefficient in enumerate(a):
+        bands[i, : len(u) - i] = coefficient
+    return solve_banded((order, 0), bands, rhs)
+
+
 @lru_cache(maxsize=8)
 def _chase_filters(kp: float, kv: float, tau: float, step: float) -> tuple:
     """The chase (position out of target position, velocity and acceleration in) as three
     discrete transfer functions ``(b, a)`` for samples ``step`` seconds apart (zero-order
-    hold)."""
-    from scipy import signal
+    hold: the augmented matrix's exponential; numerators as ``scipy.signal.ss2tf`` finds
+    them, ``poly(A - B_k C) + (D_k - 1) poly(A)``)."""
+    from scipy.linalg import expm
 
     a_matrix = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
     b_matrix = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [kv * kp / tau, kv / tau, 1.0 / tau]])
     c_matrix = np.array([[1.0, 0.0, 0.0]])
-    discrete = signal.cont2discrete((a_matrix, b_matrix, c_matrix, np.zeros((1, 3))), step, method="zoh")
-    ad, bd, cd, dd, _ = discrete
+    augmented = np.zeros((6, 6))
+    augmented[:3, :3], augmented[:3, 3:] = a_matrix, b_matrix
+    exponential = expm(augmented * step)
+    ad, bd = exponential[:3, :3], exponential[:3, 3:]
+    denominator = np.poly(ad)
     result = []
     for k in range(3):
-        b, a = signal.ss2tf(ad, bd, cd, dd, input=k)
-        result.append((np.asarray(b).ravel(), np.asarray(a).ravel()))
+        numerator = np.poly(ad - np.outer(bd[:, k], c_matrix[0])) - denominator  # D_k = 0
+        result.append((numerator, denominator))
     return tuple(result)
 
 
