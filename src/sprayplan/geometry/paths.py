@@ -174,15 +174,20 @@ class ShortestPaths:
     def _through_nodes(self, sources: np.ndarray, targets: np.ndarray):
         """Distances from each source to each target by way of the nodes, with the first
         and last node of each (-1 where no node path exists)."""
-        n = len(self.nodes)
-        if n == 0:
-            empty = np.full((len(sources), len(targets)), -1)
+        empty = np.full((len(sources), len(targets)), -1)
+        if len(self.nodes) == 0:
+            return np.full((len(sources), len(targets)), np.inf), empty, empty
+        seen_from, seen_to = self._seen(sources), self._seen(targets)
+        # only the nodes some source (some target) sees can start (end) a way through them
+        starts = np.flatnonzero(np.isfinite(seen_from).any(axis=0))
+        ends = np.flatnonzero(np.isfinite(seen_to).any(axis=0))
+        if not len(starts) or not len(ends):
             return np.full((len(sources), len(targets)), np.inf), empty, empty
         between, _ = self._graph()
-        to_first, first = _min_plus(self._seen(sources), between)  # source -> node j, via node first
-        total, last = _min_plus(to_first, self._seen(targets).T)  # then node last -> target
-        first_node = np.take_along_axis(first, last, axis=1)
-        return total, first_node, last
+        to_end, first = _min_plus(seen_from[:, starts], between[np.ix_(starts, ends)])  # source -> end node
+        total, last = _min_plus(to_end, seen_to[:, ends].T)  # then end node -> target
+        first_node = starts[np.take_along_axis(first, last, axis=1)]
+        return total, first_node, ends[last]
 
     def pairwise(self, points: np.ndarray) -> np.ndarray:
         """Shortest-path distances (m) between every two of ``points`` (inf where

@@ -23,6 +23,12 @@ each task more doubles it."""
 LOCAL_STARTS = 2
 """Beyond, the local search starts from the nearest-neighbour orders that begin with each
 of the tasks this many nearest the start, and the best result is kept."""
+MOVE_WINDOW = 1000
+"""The local search's moves change at most this many positions plus one (a bounded
+neighbourhood for very long orders; 16 cost 12 % of tour length on 45 tasks)."""
+WHOLE_ORDERS_TASKS = 20
+"""Up to this many tasks every candidate order is costed whole (fewer numpy calls); beyond,
+each move only over its changed stretch (2.3 times faster on 45 tasks)."""
 
 
 @dataclass(frozen=True)
@@ -124,25 +130,30 @@ def _greedy(costs: _Costs, n: int, first: int | None = None) -> list[int]:
     return order
 
 
-def _moves(n: int) -> np.ndarray:
-    """``(M, n)``: every order one move away from ``range(n)``: a stretch ``i..j`` reversed
-    (2-opt), task ``i`` moved after ``j`` or task ``j`` moved before ``i`` (or-opt)."""
-    rows = []
-    base = list(range(n))
+def _moves(n: int, window: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The moves of an order of ``n`` tasks that change only positions ``i..j``, ``j - i <=
+    window``: the stretch reversed (2-opt), task ``i`` moved after ``j``, task ``j`` moved
+    before ``i`` (or-opt). Returns ``i``, ``j`` and, per move, the positions whose tasks
+    fill ``i..j`` afterwards."""
+    firsts, lasts, spans = [], [], []
     for i in range(n - 1):
-        for j in range(i + 1, n):
-            rows.append(base[:i] + base[i : j + 1][::-1] + base[j + 1 :])
-            rows.append(base[:i] + base[i + 1 : j + 1] + [base[i]] + base[j + 1 :])
-            rows.append(base[:i] + [base[j]] + base[i:j] + base[j + 1 :])
-    return np.array(rows)
+        for j in range(i + 1, min(n, i + window + 1)):
+            stretch = list(range(i, j + 1))
+            for span in (stretch[::-1], stretch[1:] + stretch[:1], stretch[-1:] + stretch[:-1]):
+                firsts.append(i)
+                lasts.append(j)
+                spans.append(np.array(span))
+    return np.array(firsts, int), np.array(lasts, int), spans
 
 
 def _local_search(
     tasks: list[list[Variant]], distance: np.ndarray, start: int, end: int, order: list[int]
 ) -> tuple[list[int], float]:
-    """``order`` improved by the best of all 2-opt and or-opt moves at a time until none
-    helps; every move's cost is found at once (Viterbi over a batch of orders, each task's
-    variants padded to the most any task has)."""
+    """``order`` improved by the best 2-opt or or-opt move (within :data:`MOVE_WINDOW`
+    positions) at a time until none helps. Every move is costed at once: the cheapest way
+    to reach each variant before the changed stretch and to finish from each variant after
+    it are kept for the current order (Viterbi forwards and backwards), so a move costs only
+    its stretch (each task's variants padded to the most any task has)."""
     n, width = len(tasks), max(len(t) for t in tasks)
     entry = np.zeros((n, width), int)
     exit_ = np.zeros((n, width), int)
@@ -154,23 +165,55 @@ def _local_search(
     first = distance[start][entry] + own  # (task, variant)
     last = distance[exit_, end]
     step = distance[exit_[:, None, :, None], entry[None, :, None, :]] + own[None, :, None, :]
+    i_of, j_of, spans = _moves(n, MOVE_WINDOW)
+    by_length: dict[int, list[int]] = {}
+    for m, span in enumerate(spans):
+        by_length.setdefault(len(span), []).append(m)
+    groups = [(np.array(ms), np.stack([spans[m] for m in ms])) for ms in by_length.values()]
+    whole = np.tile(np.arange(n), (len(spans), 1))  # each move as the positions of its order
+    for m, span in enumerate(spans):
+        whole[m, i_of[m] : j_of[m] + 1] = span
 
-    def costs(orders: np.ndarray) -> np.ndarray:
+    def whole_costs(orders: np.ndarray) -> np.ndarray:
         total = first[orders[:, 0]]
         for k in range(1, n):
             total = (total[:, :, None] + step[orders[:, k - 1], orders[:, k]]).min(axis=1)
         return (total + last[orders[:, -1]]).min(axis=1)
 
-    moves = _moves(n)
-    order_array = np.array(order)
-    cost = float(costs(order_array[None])[0])
+    def move_costs(o: np.ndarray) -> tuple[float, np.ndarray]:
+        if n <= WHOLE_ORDERS_TASKS:  # fewer, larger numpy calls: every candidate order whole
+            return float(whole_costs(o[None])[0]), whole_costs(o[whole])
+        ahead = np.empty((n, width))  # least cost up to and including position p, per variant
+        ahead[0] = first[o[0]]
+        for p in range(1, n):
+            ahead[p] = (ahead[p - 1][:, None] + step[o[p - 1], o[p]]).min(axis=0)
+        behind = np.empty((n, width))  # least cost after position p to the end, per variant
+        behind[-1] = last[o[-1]]
+        for p in range(n - 2, -1, -1):
+            behind[p] = (step[o[p], o[p + 1]] + behind[p + 1][None, :]).min(axis=1)
+        found = np.empty(len(spans))
+        for members, positions in groups:
+            i, j, stretch = i_of[members], j_of[members], o[positions]
+            before = np.maximum(i - 1, 0)
+            via = (ahead[before][:, :, None] + step[o[before], stretch[:, 0]]).min(axis=1)
+            total = np.where((i == 0)[:, None], first[stretch[:, 0]], via)
+            for k in range(1, stretch.shape[1]):
+                total = (total[:, :, None] + step[stretch[:, k - 1], stretch[:, k]]).min(axis=1)
+            after = np.minimum(j + 1, n - 1)
+            onward = (step[stretch[:, -1], o[after]] + behind[after][:, None, :]).min(axis=2)
+            tail = np.where((j == n - 1)[:, None], last[stretch[:, -1]], onward)
+            found[members] = (total + tail).min(axis=1)
+        return float((ahead[-1] + last[o[-1]]).min()), found
+
+    current = np.array(order)
     while True:
-        candidates = order_array[moves]
-        found = costs(candidates)
+        cost, found = move_costs(current)
         k = int(np.argmin(found))
         if found[k] >= cost - 1e-9:
-            return [int(t) for t in order_array], cost
-        order_array, cost = candidates[k], float(found[k])
+            return [int(t) for t in current], cost
+        changed = current.copy()
+        changed[i_of[k] : j_of[k] + 1] = current[spans[k]]
+        current = changed
 
 
 def order_tasks(
