@@ -140,14 +140,15 @@ def describe_footprint(result) -> str:
 def flown(result, options, spray_speed_min: float):
     """The ArduCopter model's flight of the mission as written (its holds), and the
     ``SPRAY_SPEED_MIN`` advice: ``(figures, holds, advice m/s, advised figures)``."""
-    from ..evaluate.flown import flown_figures, recommend_spray_speed_min
-    from ..vehicle.autopilot import AutopilotModel
+    from ..evaluate.flown import judged, recommend_spray_speed_min
+    from ..vehicle.autopilot import AutopilotModel, fly
     from ..vehicle.mission import mission_holds
 
     holds = mission_holds(result, options)
     model = AutopilotModel(spray_speed_min=spray_speed_min)
-    figures = flown_figures(result, model=model, holds=holds)
-    advice, advised = recommend_spray_speed_min(result, model=model, holds=holds)
+    flight = fly(result, model=model, holds=holds)  # one flight: the advice only re-runs the pump
+    figures = judged(result, flight)
+    advice, advised = recommend_spray_speed_min(result, model=model, holds=holds, flown=flight)
     return figures, holds, advice, advised
 
 

@@ -17,7 +17,7 @@ from ..core.plan import Plan
 from ..core.track import TOLERANCE_M, Track
 from ..geometry.coverage import as_line, excursion_of, robust
 from ..geometry.footprint import erode, reachable
-from ..vehicle.autopilot import AutopilotModel, fly
+from ..vehicle.autopilot import AutopilotModel, FlownPath, fly
 from ..vehicle.flight import Vehicle
 
 
@@ -66,10 +66,11 @@ def flown_figures(
 ) -> FlownFigures:
     """The autopilot model's flight of ``plan`` (``holds`` as in
     :func:`~sprayplan.vehicle.autopilot.fly`), judged."""
-    return _judged(plan, fly(plan, vehicle, model, holds))
+    return judged(plan, fly(plan, vehicle, model, holds))
 
 
-def _judged(plan: Plan, flown) -> FlownFigures:
+def judged(plan: Plan, flown: FlownPath) -> FlownFigures:
+    """The figures of the autopilot model's flight ``flown`` of ``plan``."""
     ds = np.hypot(*np.diff(flown.points, axis=0).T)
     sprayed = flown.pumping[:-1] & flown.pumping[1:]
     lost = flown.commanded[:-1] & ~sprayed
@@ -88,14 +89,16 @@ def recommend_spray_speed_min(
     model: AutopilotModel | None = None,
     holds: np.ndarray | None = None,
     tolerance: float = 1e-3,
+    flown: FlownPath | None = None,
 ) -> tuple[float, FlownFigures]:
     """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight loses less than
-    ``tolerance`` of reachable coverage against the flight with the pump never pausing."""
+    ``tolerance`` of reachable coverage against the flight with the pump never pausing
+    (``flown``: the model's flight of ``plan`` with these holds, when already flown)."""
     model = model or AutopilotModel()
-    flown = fly(plan, vehicle, model, holds)
-    best = _judged(plan, flown.with_pump(replace(model, spray_speed_min=0.0)))
+    flown = fly(plan, vehicle, model, holds) if flown is None else flown
+    best = judged(plan, flown.with_pump(replace(model, spray_speed_min=0.0)))
     for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = _judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)))
+        figures = judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)))
         if figures.coverage_reachable >= best.coverage_reachable - tolerance:
             return candidate, figures
     return 0.0, best

@@ -232,7 +232,9 @@ def simplify_inside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
     simplified (Douglas-Peucker, topology kept) within half of it, which moves no point of
     a ring further than that. ``polygon`` itself when the result would not lie inside it
     (checked)."""
-    simplified = shapely.simplify(erode(polygon, tolerance), tolerance / 2.0, preserve_topology=True)
+    # GEOS's plain erosion: the result is checked to lie inside below, so it need not be conservative
+    inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
+    simplified = shapely.simplify(inner, tolerance / 2.0, preserve_topology=True)
     if simplified.is_empty or not simplified.is_valid or not polygon.covers(simplified):
         return polygon
     return simplified
