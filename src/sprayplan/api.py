@@ -238,13 +238,13 @@ def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
     tolerance = _metres(tolerance, "simplify tolerance")
     before = vertex_count(field.polygon)
     dense = before > DENSE_VERTICES and not field.is_convex
-    dense_zones = [vertex_count(z) > DENSE_VERTICES for z in field.no_spray]
-    if tolerance == 0 or not (dense or any(dense_zones)):
+    zone_counts = [vertex_count(z) for z in field.no_spray]
+    if tolerance == 0 or not (dense or any(c > DENSE_VERTICES for c in zone_counts)):
         return field
     polygon = simplify_inside(field.polygon, tolerance) if dense else field.polygon
     zones = tuple(
-        simplify_outside(z, tolerance) if dense else z
-        for z, dense in zip(field.no_spray, dense_zones, strict=True)
+        simplify_outside(z, tolerance) if count > DENSE_VERTICES else z
+        for z, count in zip(field.no_spray, zone_counts, strict=True)
     )
     after = vertex_count(polygon)
     if after < before:
@@ -252,10 +252,10 @@ def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
             f"the field's {before} vertices were simplified to {after} for planning, inside the "
             f"field and within {2 * tolerance:g} m of its edge (simplify tolerance {tolerance:g} m)"
         )
-    for k, (z, simple) in enumerate(zip(field.no_spray, zones, strict=True)):
-        if vertex_count(simple) < vertex_count(z):
+    for k, (count, simple) in enumerate(zip(zone_counts, zones, strict=True)):
+        if vertex_count(simple) < count:
             notes.append(
-                f"no-spray zone {k + 1}'s {vertex_count(z)} vertices were simplified to "
+                f"no-spray zone {k + 1}'s {count} vertices were simplified to "
                 f"{vertex_count(simple)}, round the zone and within {2 * tolerance:g} m of it"
             )
     return Field(polygon, field.origin, field.name, zones)

@@ -20,7 +20,7 @@ from shapely.geometry.base import BaseGeometry
 
 from .footprint import GroundFootprint
 from .footprint import sweep as sweep_by
-from .region import OVERLAY_GRID_M
+from .region import OVERLAY_GRID_M, segments_of
 
 EXCURSION_STEP_M = 0.01
 """Sampling step along path pieces outside a region; exact at vertices (and so exact for
@@ -164,14 +164,9 @@ def _samples(path: BaseGeometry, region: BaseGeometry) -> np.ndarray:
     """Path vertices, plus points every :data:`EXCURSION_STEP_M` (or more, see
     :data:`EXCURSION_SAMPLES`) on the parts outside ``region``."""
     points = [shapely.get_coordinates(path)]
-    segments = [
-        np.stack([xy[:-1], xy[1:]], axis=1)
-        for xy in (np.asarray(line.coords) for line in getattr(path, "geoms", [path]))
-        if len(xy) > 1
-    ]
-    if not segments:
+    lines = segments_of(path)
+    if not len(lines):
         return np.concatenate(points)
-    lines = shapely.linestrings(np.concatenate(segments))
     shapely.prepare(region)
     leaving = lines[~shapely.covers(region, lines)]  # only these can have points outside
     if not len(leaving):

@@ -132,15 +132,18 @@ ARC_SAFETY = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
 every chord ``r`` away."""
 
 
+def segments_of(lines: BaseGeometry) -> np.ndarray:
+    """``(K, 2)`` two-point linestrings, one per segment of a (multi)linestring, in order."""
+    parts = [np.asarray(line.coords) for line in getattr(lines, "geoms", [lines])]
+    ends = [np.stack([xy[:-1], xy[1:]], axis=1) for xy in parts if len(xy) > 1]
+    return shapely.linestrings(np.concatenate(ends)) if ends else np.empty(0, object)
+
+
 def _distances_to(points: np.ndarray, lines: BaseGeometry) -> np.ndarray:
     """Distance (m) from each point ``(M, 2)`` to the nearest of ``lines``' segments, found
     through a tree of the segments (``shapely.distance`` to one geometry of ``N`` vertices
     costs ``O(N)`` per point)."""
-    segments = []
-    for line in getattr(lines, "geoms", [lines]):
-        xy = np.asarray(line.coords)
-        segments.append(np.stack([xy[:-1], xy[1:]], axis=1))
-    tree = shapely.STRtree(shapely.linestrings(np.concatenate(segments)))
+    tree = shapely.STRtree(segments_of(lines))
     (which, _), found = tree.query_nearest(shapely.points(points), return_distance=True, all_matches=False)
     result = np.full(len(points), np.inf)
     np.minimum.at(result, which, found)

@@ -23,9 +23,6 @@ each task more doubles it."""
 LOCAL_STARTS = 2
 """Beyond, the local search starts from the nearest-neighbour orders that begin with each
 of the tasks this many nearest the start, and the best result is kept."""
-MOVE_WINDOW = 1000
-"""The local search's moves change at most this many positions plus one (a bounded
-neighbourhood for very long orders; 16 cost 12 % of tour length on 45 tasks)."""
 WHOLE_ORDERS_TASKS = 20
 """Up to this many tasks every candidate order is costed whole (fewer numpy calls); beyond,
 each move only over its changed stretch (2.3 times faster on 45 tasks)."""
@@ -39,23 +36,36 @@ class Variant:
 
 
 class _Costs:
-    """Transition costs between every pair of tasks' variants, computed once."""
+    """Transition costs between every pair of tasks' variants, computed once, each task's
+    variants padded (with infinite cost) to the most any task has: ``first[t, v]`` from the
+    start into variant ``v`` of task ``t`` and through it, ``step[a, b, v, w]`` from the
+    exit of ``a``'s variant ``v`` into ``b``'s variant ``w`` and through it, ``last[t, v]``
+    from its exit to the end."""
 
     def __init__(self, tasks: list[list[Variant]], distance: np.ndarray, start: int, end: int) -> None:
-        entries = [np.array([v.entry for v in t]) for t in tasks]
-        exits = [np.array([v.exit for v in t]) for t in tasks]
-        self.own = [np.array([v.cost for v in t]) for t in tasks]
-        self.first = [distance[start, e] + c for e, c in zip(entries, self.own, strict=True)]
-        self.last = [distance[x, end] for x in exits]
-        self.step = [
-            [distance[np.ix_(x, e)] + c for e, c in zip(entries, self.own, strict=True)] for x in exits
-        ]
+        n, width = len(tasks), max((len(t) for t in tasks), default=0)
+        self.counts = np.array([len(t) for t in tasks], int)
+        entry = np.zeros((n, width), int)
+        exit_ = np.zeros((n, width), int)
+        own = np.full((n, width), np.inf)
+        for t, variants in enumerate(tasks):
+            entry[t, : len(variants)] = [v.entry for v in variants]
+            exit_[t, : len(variants)] = [v.exit for v in variants]
+            own[t, : len(variants)] = [v.cost for v in variants]
+        exit_cost = np.where(np.isfinite(own), 0.0, np.inf)  # nothing leaves a padded variant
+        self.first = distance[start][entry] + own
+        self.last = distance[exit_, end] + exit_cost
+        self.step = (
+            distance[exit_[:, None, :, None], entry[None, :, None, :]]
+            + exit_cost[:, None, :, None]
+            + own[None, :, None, :]
+        )
         self.direct = float(distance[start, end])
 
     def extend(self, total: np.ndarray, previous: int, task: int) -> tuple[np.ndarray, np.ndarray]:
         """Cheapest cost of ending in each variant of ``task`` after ``previous`` (whose
         variants cost ``total``), and the predecessor variant of each."""
-        options = total[:, None] + self.step[previous][task]
+        options = total[:, None] + self.step[previous, task]
         best = np.argmin(options, axis=0)
         return options[best, np.arange(options.shape[1])], best
 
@@ -75,27 +85,22 @@ class _Costs:
         return float(total.min()), chosen[::-1]
 
 
-def _exact(
-    tasks: list[list[Variant]], distance: np.ndarray, start: int, end: int
-) -> tuple[list[int], list[int]]:
-    """Best order and variants by dynamic programming over the sets of tasks flown
-    (Held-Karp with each task's variants as its states), one layer of set sizes at a time.
+def _exact(costs: _Costs) -> list[int]:
+    """Best order by dynamic programming over the sets of tasks flown (Held-Karp with each
+    task's variants as its states), one layer of set sizes at a time.
 
-    ``best[s, v]``: least cost of flying the tasks of set ``s`` from ``start``, ending with
+    ``best[s, v]``: least cost of flying the tasks of set ``s`` from the start, ending with
     variant ``v`` (flattened over all tasks), its task last."""
-    task_of = np.array([t for t, variants in enumerate(tasks) for _ in variants])
-    entry = np.array([v.entry for variants in tasks for v in variants])
-    exit_ = np.array([v.exit for variants in tasks for v in variants])
-    own = np.array([v.cost for variants in tasks for v in variants])
+    task_of, variant_of = np.nonzero(np.arange(costs.first.shape[1])[None, :] < costs.counts[:, None])
     bit = 1 << task_of
-    step = distance[np.ix_(exit_, entry)] + own[None, :]
+    step = costs.step[task_of[:, None], task_of[None, :], variant_of[:, None], variant_of[None, :]]
     step[task_of[:, None] == task_of[None, :]] = np.inf
-    n, count = len(tasks), len(own)
+    n, count = len(costs.counts), len(task_of)
     sets = np.arange(1 << n)
     size = np.array([bin(s).count("1") for s in sets])
     best = np.full((1 << n, count), np.inf)
     parent = np.full((1 << n, count), -1)
-    best[bit, np.arange(count)] = distance[start, entry] + own
+    best[bit, np.arange(count)] = costs.first[task_of, variant_of]
     for k in range(1, n):
         layer = sets[size == k]
         options = best[layer][:, :, None] + step[None, :, :]  # (sets, from, to)
@@ -107,14 +112,11 @@ def _exact(
         best[target, to] = cost[rows, to]
         parent[target, to] = via[rows, to]
     full = (1 << n) - 1
-    last = int(np.argmin(best[full] + distance[exit_, end]))
-    chosen, here, left = [], last, full
+    here, left, chosen = int(np.argmin(best[full] + costs.last[task_of, variant_of])), full, []
     while here >= 0:
-        chosen.append(here)
+        chosen.append(int(task_of[here]))
         here, left = int(parent[left, here]), left & ~int(bit[here])
-    chosen.reverse()
-    first_of = np.concatenate([[0], np.cumsum([len(v) for v in tasks])])
-    return [int(task_of[v]) for v in chosen], [int(v - first_of[task_of[v]]) for v in chosen]
+    return chosen[::-1]
 
 
 def _greedy(costs: _Costs, n: int, first: int | None = None) -> list[int]:
@@ -124,20 +126,20 @@ def _greedy(costs: _Costs, n: int, first: int | None = None) -> list[int]:
     left.remove(order[0])
     while left:
         here = order[-1]
-        best = min(left, key=lambda t: float(costs.step[here][t].min()))
+        best = min(left, key=lambda t: float(costs.step[here, t].min()))
         order.append(best)
         left.remove(best)
     return order
 
 
-def _moves(n: int, window: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
-    """The moves of an order of ``n`` tasks that change only positions ``i..j``, ``j - i <=
-    window``: the stretch reversed (2-opt), task ``i`` moved after ``j``, task ``j`` moved
-    before ``i`` (or-opt). Returns ``i``, ``j`` and, per move, the positions whose tasks
-    fill ``i..j`` afterwards."""
+def _moves(n: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The moves of an order of ``n`` tasks, each changing only positions ``i..j``: the
+    stretch reversed (2-opt), task ``i`` moved after ``j``, task ``j`` moved before ``i``
+    (or-opt). Returns ``i``, ``j`` and, per move, the positions whose tasks fill ``i..j``
+    afterwards."""
     firsts, lasts, spans = [], [], []
     for i in range(n - 1):
-        for j in range(i + 1, min(n, i + window + 1)):
+        for j in range(i + 1, n):
             stretch = list(range(i, j + 1))
             for span in (stretch[::-1], stretch[1:] + stretch[:1], stretch[-1:] + stretch[:-1]):
                 firsts.append(i)
@@ -146,26 +148,15 @@ def _moves(n: int, window: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray
     return np.array(firsts, int), np.array(lasts, int), spans
 
 
-def _local_search(
-    tasks: list[list[Variant]], distance: np.ndarray, start: int, end: int, order: list[int]
-) -> tuple[list[int], float]:
-    """``order`` improved by the best 2-opt or or-opt move (within :data:`MOVE_WINDOW`
-    positions) at a time until none helps. Every move is costed at once: the cheapest way
-    to reach each variant before the changed stretch and to finish from each variant after
-    it are kept for the current order (Viterbi forwards and backwards), so a move costs only
-    its stretch (each task's variants padded to the most any task has)."""
-    n, width = len(tasks), max(len(t) for t in tasks)
-    entry = np.zeros((n, width), int)
-    exit_ = np.zeros((n, width), int)
-    own = np.full((n, width), np.inf)
-    for t, variants in enumerate(tasks):
-        entry[t, : len(variants)] = [v.entry for v in variants]
-        exit_[t, : len(variants)] = [v.exit for v in variants]
-        own[t, : len(variants)] = [v.cost for v in variants]
-    first = distance[start][entry] + own  # (task, variant)
-    last = distance[exit_, end]
-    step = distance[exit_[:, None, :, None], entry[None, :, None, :]] + own[None, :, None, :]
-    i_of, j_of, spans = _moves(n, MOVE_WINDOW)
+def _local_search(costs: _Costs, order: list[int]) -> tuple[list[int], float]:
+    """``order`` improved by the best 2-opt or or-opt move at a time until none helps.
+    Every move is costed at once: up to :data:`WHOLE_ORDERS_TASKS` tasks as whole orders
+    (Viterbi over a batch of orders); beyond, the cheapest ways to reach each variant before
+    the changed stretch and to finish from each variant after it are kept for the current
+    order (Viterbi forwards and backwards), so a move costs only its stretch."""
+    first, last, step = costs.first, costs.last, costs.step
+    n, width = first.shape
+    i_of, j_of, spans = _moves(n)
     by_length: dict[int, list[int]] = {}
     for m, span in enumerate(spans):
         by_length.setdefault(len(span), []).append(m)
@@ -227,12 +218,11 @@ def order_tasks(
     if n == 0:
         return [], costs.direct
     if n <= EXACT_TASKS:
-        order, _ = _exact(tasks, distance, start, end)
+        order = _exact(costs)
     else:
-        nearest = np.argsort([float(f.min()) for f in costs.first])[:LOCAL_STARTS]
+        nearest = np.argsort(costs.first.min(axis=1))[:LOCAL_STARTS]
         order = min(
-            (_local_search(tasks, distance, start, end, _greedy(costs, n, int(t))) for t in nearest),
-            key=lambda found: found[1],
+            (_local_search(costs, _greedy(costs, n, int(t))) for t in nearest), key=lambda found: found[1]
         )[0]
     cost, choice = costs.solve(order)
     return list(zip(order, choice, strict=True)), cost

@@ -390,17 +390,15 @@ def _ring_tasks(reg: Regions, near: np.ndarray, groups: list[np.ndarray]) -> lis
     tasks = []
     for k, ring in enumerate(rings):
         others = [other for j, other in enumerate(lines) if j != k]
+        gaps = [shapely.distance(lines[k], shapely.points(group)) for group in groups]
         found = [(float(lines[k].distance(other)), j) for j, other in enumerate(others)]
-        found += [
-            (float(shapely.distance(lines[k], shapely.points(g)).min()), -1 - j) for j, g in enumerate(groups)
-        ]
+        found += [(float(g.min()), -1 - j) for j, g in enumerate(gaps)]
         closest = []
         for _, j in sorted(found)[:RING_NEIGHBOURS]:
             if j >= 0:
                 closest.append(np.asarray(nearest_points(lines[k], others[j])[0].coords[0]))
             else:
-                group = groups[-1 - j]
-                closest.append(group[int(np.argmin(shapely.distance(lines[k], shapely.points(group))))])
+                closest.append(groups[-1 - j][int(np.argmin(gaps[-1 - j]))])
         tasks.append(ring_task(ring, np.vstack([near, *closest]) if closest else near))
     return tasks
 
