@@ -91,9 +91,11 @@ def test_csv_errors_name_file_and_line(tmp_path):
 
 def test_unknown_suffix_and_missing_file(tmp_path):
     with pytest.raises(InputError, match="unknown field file type"):
-        read_field(tmp_path / "x.shp")
+        read_field(tmp_path / "x.dwg")
     with pytest.raises(InputError, match="no such file"):
         read_field(tmp_path / "x.geojson")
+    with pytest.raises(InputError, match="no such file"):
+        read_field(tmp_path / "x.shp")
 
 
 def test_plan_geojson_reads_back_within_a_millimetre(tmp_path):

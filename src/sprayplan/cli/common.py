@@ -71,6 +71,51 @@ def footprint_keywords(args: argparse.Namespace) -> dict:
     }
 
 
+def buffers(text: str) -> dict[str, float]:
+    """``KIND=M[,KIND=M...]``: buffer widths in metres per zone kind."""
+    from ..io.farm import parse_buffers
+
+    try:
+        return parse_buffers([item for item in text.split(",") if item.strip()])
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_farm_options(parser: argparse.ArgumentParser) -> None:
+    """How to read farm files: the layer, the CRS of a file without one, buffer zones."""
+    parser.add_argument("--layer", help="the layer of a GeoPackage (or other file) of several layers")
+    parser.add_argument(
+        "--crs",
+        metavar="CRS",
+        help="coordinate reference system of a file that declares none (a Shapefile without .prj), "
+        "e.g. EPSG:32633",
+    )
+    parser.add_argument(
+        "--buffer",
+        type=buffers,
+        default={},
+        metavar="KIND=M",
+        help="no-spray buffer of M metres round zones of a kind (water, road, building, obstacle, ...), "
+        "e.g. --buffer water=5 as a pesticide label prescribes; comma-separated for several",
+    )
+
+
+def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+    """Where the tasks run: this process, local Dask worker processes, or a Dask cluster."""
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run on N local Dask worker processes (default 1: in this process)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://HOST:8786)",
+    )
+
+
 def add_mission_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--firmware", choices=["ardupilot", "px4"], default="ardupilot")
     parser.add_argument("--actuator", type=int, default=1, help="PX4: actuator output of the pump, 1..6")

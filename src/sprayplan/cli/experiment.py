@@ -11,6 +11,7 @@ import numpy as np
 from ..api import DEFAULT_ALTITUDE_M
 from ..errors import InputError
 from ..planners import available
+from .common import add_cluster_options
 
 
 def _methods(text: str) -> list[str]:
@@ -47,6 +48,7 @@ def add_parser(commands) -> None:
     )
     rp.add_argument("--repeats", type=int, default=5, help="planning calls timed per plan (median)")
     rp.add_argument("--out", required=True, help="output directory")
+    add_cluster_options(rp)
     rp.set_defaults(run=run_random_polygons)
     nc = experiments.add_parser("nonconvex", help="non-convex fields with obstacles and no-spray zones")
     nc.add_argument("--radius", type=float, default=2.5, help="footprint radius in metres (default 2.5)")
@@ -61,6 +63,7 @@ def add_parser(commands) -> None:
     nc.add_argument("--speed", type=float, default=2.0, help="cruise speed in m/s (default 2)")
     nc.add_argument("--repeats", type=int, default=1, help="planning calls timed per plan (median)")
     nc.add_argument("--out", required=True, help="output directory")
+    add_cluster_options(nc)
     nc.set_defaults(run=run_nonconvex)
     pr = experiments.add_parser("paper-radius", help="estimate the r behind the paper's Table 3")
     pr.add_argument("--radii", default="1:9:0.25", help="START:STOP:STEP or R1,R2,... in metres")
@@ -93,6 +96,8 @@ def run_random_polygons(args: argparse.Namespace) -> int:
         speed=args.speed,
         altitude=args.altitude,
         repeats=args.repeats,
+        workers=args.workers,
+        scheduler=args.scheduler,
     )
     return _report(out, records)
 
@@ -109,6 +114,8 @@ def run_nonconvex(args: argparse.Namespace) -> int:
         methods=args.methods,
         speed=args.speed,
         repeats=args.repeats,
+        workers=args.workers,
+        scheduler=args.scheduler,
     )
     return _report(out, records)
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..api import DEFAULT_METHOD, DENSE_VERTICES, SIMPLIFY_TOLERANCE_M, plan
 from ..errors import InputError
@@ -11,6 +10,7 @@ from ..evaluate import evaluate
 from ..planners import available
 from ..vehicle.flight import Vehicle
 from .common import (
+    add_farm_options,
     add_footprint_options,
     add_mission_options,
     autopilot_report,
@@ -26,9 +26,12 @@ from .common import (
 
 def add_parser(commands) -> None:
     p = commands.add_parser("plan", help="plan a field and write the path as GeoJSON")
-    p.add_argument("field", help="field file: .geojson/.json (lon,lat) or .csv (lat,lon)")
-    add_footprint_options(p)
-    p.add_argument("--method", default=DEFAULT_METHOD, choices=available())
+    p.add_argument(
+        "field",
+        help="field file: .geojson/.json (lon,lat), .csv (lat,lon), .kml, .poly, .plan, or a farm file "
+        "of one field (.shp, .zip, .gpkg, .fgb, ISOXML .xml)",
+    )
+    add_farm_options(p)
     p.add_argument(
         "--no-spray",
         metavar="FILE",
@@ -36,12 +39,6 @@ def add_parser(commands) -> None:
     )
     p.add_argument("--start", type=latlon, metavar="LAT,LON", help="take-off point")
     p.add_argument("--end", type=latlon, metavar="LAT,LON", help="landing point")
-    p.add_argument("--speed", type=float, default=2.0, help="cruise speed in m/s (default 2)")
-    p.add_argument(
-        "--allow-hover",
-        action="store_true",
-        help="accept a single hover point when no footprint fits in the field",
-    )
     p.add_argument("-o", "--output", help="GeoJSON of the path, spray flags and figures")
     p.add_argument(
         "--mission",
@@ -50,6 +47,27 @@ def add_parser(commands) -> None:
         metavar="OUT",
         help="write a file, format by suffix: .waypoints .plan .fence .fen .kml .geojson "
         "(repeat for several)",
+    )
+    add_plan_options(p)
+    p.add_argument(
+        "--refill",
+        type=latlon,
+        metavar="LAT,LON",
+        help="where to refill and swap batteries (default: take-off)",
+    )
+    p.add_argument("--png", help="also draw the plan to this PNG")
+    p.set_defaults(run=run)
+
+
+def add_plan_options(p: argparse.ArgumentParser) -> None:
+    """The options of how to plan and fly, shared by ``plan`` and ``batch``."""
+    add_footprint_options(p)
+    p.add_argument("--method", default=DEFAULT_METHOD, choices=available())
+    p.add_argument("--speed", type=float, default=2.0, help="cruise speed in m/s (default 2)")
+    p.add_argument(
+        "--allow-hover",
+        action="store_true",
+        help="accept a single hover point when no footprint fits in the field",
     )
     add_mission_options(p)
     p.add_argument(
@@ -80,12 +98,6 @@ def add_parser(commands) -> None:
     p.add_argument("--rate", type=float, metavar="L_PER_HA", help="application rate, litres per hectare")
     p.add_argument("--flow", type=float, metavar="L_PER_MIN", help="fixed pump flow instead of a rate")
     p.add_argument(
-        "--refill",
-        type=latlon,
-        metavar="LAT,LON",
-        help="where to refill and swap batteries (default: take-off)",
-    )
-    p.add_argument(
         "--spray-speed-min",
         type=float,
         default=1.0,
@@ -103,8 +115,6 @@ def add_parser(commands) -> None:
         help="spray, pieces: how far outside an arc round an obstacle its fewer, longer legs may pass "
         "(default 0.1 m; 0 flies every chord)",
     )
-    p.add_argument("--png", help="also draw the plan to this PNG")
-    p.set_defaults(run=run)
 
 
 def planner_options(args: argparse.Namespace) -> dict:
@@ -120,6 +130,21 @@ def planner_options(args: argparse.Namespace) -> dict:
             raise InputError(f"--arc-tolerance belongs to methods 'spray' and 'pieces', not {args.method!r}")
         options["arc_tolerance"] = args.arc_tolerance
     return options
+
+
+def plan_keywords(args: argparse.Namespace) -> dict:
+    """:func:`sprayplan.plan` keywords from the options of :func:`add_plan_options`
+    (the points of take-off, landing and refill aside)."""
+    return dict(
+        method=args.method,
+        vehicle=Vehicle(speed=args.speed),
+        allow_hover=args.allow_hover,
+        margin=args.margin,
+        simplify=args.simplify,
+        resources=resources(args),
+        **footprint_keywords(args),
+        **planner_options(args),
+    )
 
 
 def resources(args: argparse.Namespace):
@@ -151,53 +176,26 @@ def format_sorties(result) -> str:
     return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows)
 
 
-def _numbered(path: Path, k: int) -> Path:
-    return path.with_name(f"{path.stem}-{k}{path.suffix}")
-
-
 def run(args: argparse.Namespace) -> int:
     from ..io import read_field
-    from ..io.export import MISSION_SUFFIXES, check_flyable, check_outputs, export, flights
+    from ..io.export import check_outputs, write_outputs
 
     outputs = check_outputs(([args.output] if args.output else []) + list(args.mission))
     options = mission_options(args)
-    field = read_field(args.field, args.no_spray)
+    field = read_field(args.field, args.no_spray, args.layer, args.crs, args.buffer)
     result = plan(
         field,
         start=local(field, args.start),
         end=local(field, args.end),
-        method=args.method,
-        vehicle=Vehicle(speed=args.speed),
-        allow_hover=args.allow_hover,
-        margin=args.margin,
-        simplify=args.simplify,
-        resources=resources(args),
         refill=local(field, args.refill),
-        **footprint_keywords(args),
-        **planner_options(args),
+        **plan_keywords(args),
     )
     figures = evaluate(result)
-    missions = flights(result)
-    if any(p.suffix.lower() in MISSION_SUFFIXES for p in outputs):
-        for mission in missions:
-            check_flyable(mission)  # before writing anything
-    cut = any(len(m.sorties) > 1 for m in result.missions)
-    written = []
-    for path in outputs:
-        if len(missions) > 1 and (cut or path.suffix.lower() in MISSION_SUFFIXES):
-            for k, mission in enumerate(missions, start=1):
-                written.append(export(mission, _numbered(path, k), options, evaluate(mission)))
-        else:
-            written.append(export(result, path, options, figures))  # every piece in one file
+    written = write_outputs(result, outputs, options, figures)
     if args.png:
-        from ..plots.plans import save_plan_png, save_sorties_png
+        from ..plots.plans import save_result_png
 
-        title = f"{field.name}: {result.method}, r = {result.radius:.2f} m"
-        if len(result.sorties) > 1:
-            save_sorties_png(result, args.png, title=f"{title}, {len(result.sorties)} sorties")
-        else:
-            save_plan_png(result, args.png, title=title)
-        written.append(Path(args.png))
+        written.append(save_result_png(result, args.png))
     print(
         f"{field.name}: method {result.method}, footprint radius {result.radius:.3f} m, "
         f"altitude {result.altitude:g} m, {len(result.waypoints)} waypoints"

@@ -31,11 +31,25 @@ def run_nonconvex(
     altitude: float = 5.0,
     repeats: int = 1,
     progress: bool | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
 ) -> list[dict]:
-    """Run the experiment and write results.json, table.md/.csv and three figures to ``out``."""
+    """Run the experiment and write results.json, table.md/.csv and three figures to ``out``;
+    ``workers`` and ``scheduler`` run its plans on Dask (:func:`.runner.run_cases`)."""
     out.mkdir(parents=True, exist_ok=True)
     cases = nonconvex_cases(seed, random_fields)
-    records = run_cases(cases, methods, radius, speed, altitude, repeats, progress, group_key=GROUP_KEY)
+    records = run_cases(
+        cases,
+        methods,
+        radius,
+        speed,
+        altitude,
+        repeats,
+        progress,
+        group_key=GROUP_KEY,
+        workers=workers,
+        scheduler=scheduler,
+    )
     meta = {
         "experiment": "nonconvex",
         "radius": radius,

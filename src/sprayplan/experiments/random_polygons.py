@@ -61,11 +61,16 @@ def run_random_polygons(
     altitude: float = 5.0,
     repeats: int = 5,
     progress: bool | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
 ) -> list[dict]:
-    """Run the experiment and write results.json, table.md/.csv and three figures to ``out``."""
+    """Run the experiment and write results.json, table.md/.csv and three figures to ``out``;
+    ``workers`` and ``scheduler`` run its plans on Dask (:func:`.runner.run_cases`)."""
     out.mkdir(parents=True, exist_ok=True)
     cases = paper_cases(seed, per_shape)
-    records = run_cases(cases, methods, radius, speed, altitude, repeats, progress)
+    records = run_cases(
+        cases, methods, radius, speed, altitude, repeats, progress, workers=workers, scheduler=scheduler
+    )
     meta = {
         "experiment": "random-polygons",
         "radius": radius,

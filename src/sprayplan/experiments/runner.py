@@ -13,6 +13,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..api import plan
+from ..batch.tasks import run_tasks
 from ..evaluate import evaluate
 from ..io.atomic import write_text
 from ..planners import get_planner
@@ -51,6 +52,19 @@ def parse_method(label: str) -> tuple[str, dict]:
     return name.strip(), options
 
 
+@dataclass(frozen=True)
+class _Task:
+    """One plan of an experiment: a case, a method and the shared settings."""
+
+    case: Case
+    method: str
+    radius: float
+    speed: float
+    altitude: float
+    repeats: int
+    group_key: str
+
+
 def run_cases(
     cases: Sequence[Case],
     methods: Sequence[str],
@@ -60,61 +74,73 @@ def run_cases(
     repeats: int = 5,
     progress: bool | None = None,
     group_key: str = "n",
+    workers: int = 1,
+    scheduler: str | None = None,
 ) -> list[dict]:
     """Plan every case with every method; each record carries the plan, the median
-    planning time over ``repeats`` calls, and every judge figure."""
+    planning time over ``repeats`` calls, and every judge figure. With ``workers`` > 1 or a
+    ``scheduler`` the plans are Dask tasks (:func:`~sprayplan.batch.tasks.run_tasks`): the
+    same records, in the same order (planning times then include the workers' sharing of
+    the machine)."""
     for method in methods:
         get_planner(parse_method(method)[0])  # unknown names fail before any work
-    vehicle = Vehicle(speed=speed)
-    records = []
-    tasks = [(case, method) for case in cases for method in methods]
+    tasks = [
+        _Task(case, method, radius, speed, altitude, repeats, group_key)
+        for case in cases
+        for method in methods
+    ]
     disable = None if progress is None else not progress  # None: show on a terminal only
-    for case, method in tqdm(tasks, desc=f"planning r={radius:g} m", unit="plan", disable=disable):
-        name, options = parse_method(method)
-        times = []
-        for _ in range(max(1, repeats)):
-            t0 = time.perf_counter()
-            result = plan(
-                case.polygon,
-                radius=radius,
-                method=name,
-                altitude=altitude,
-                vehicle=vehicle,
-                no_spray=case.no_spray,
-                **options,
-            )
-            times.append(1000.0 * (time.perf_counter() - t0))
-        figures = evaluate(result, vehicle)
-        record = {
-            "method": method,
-            group_key: case.group,
-            "polygon": _ring(case.polygon),
-            "r": radius,
-            "start": result.start.tolist(),
-            "end": result.end.tolist(),
-            "waypoints": result.waypoints.tolist(),
-            "spray": result.spray.tolist(),
-            "plan_ms": statistics.median(times),
-            "figures": figures.as_dict(),
-            "altitude": result.altitude,
-            "footprint": [result.footprint.semi_x, result.footprint.semi_y, result.footprint.heading],
-        }
-        if np.any(result.altitudes != result.altitude):
-            record["altitudes"] = result.altitudes.tolist()
-        if _holes(case.polygon):
-            record["holes"] = _holes(case.polygon)
-        if case.no_spray:
-            record["no_spray"] = [_ring(z) for z in case.no_spray]
-        if result.pieces:
-            record["pieces"] = [
-                {"waypoints": m.waypoints.tolist(), "spray": m.spray.tolist()} for m in result.pieces
-            ]
-        if case.name:
-            record["name"] = case.name
-        if result.notes:
-            record["notes"] = list(result.notes)
-        records.append(record)
-    return records
+    with tqdm(total=len(tasks), desc=f"planning r={radius:g} m", unit="plan", disable=disable) as bar:
+        return run_tasks(_record, tasks, workers, scheduler, bar)
+
+
+def _record(task: _Task) -> dict:
+    case, method, radius, group_key = task.case, task.method, task.radius, task.group_key
+    vehicle = Vehicle(speed=task.speed)
+    name, options = parse_method(method)
+    times = []
+    for _ in range(max(1, task.repeats)):
+        t0 = time.perf_counter()
+        result = plan(
+            case.polygon,
+            radius=radius,
+            method=name,
+            altitude=task.altitude,
+            vehicle=vehicle,
+            no_spray=case.no_spray,
+            **options,
+        )
+        times.append(1000.0 * (time.perf_counter() - t0))
+    figures = evaluate(result, vehicle)
+    record = {
+        "method": method,
+        group_key: case.group,
+        "polygon": _ring(case.polygon),
+        "r": radius,
+        "start": result.start.tolist(),
+        "end": result.end.tolist(),
+        "waypoints": result.waypoints.tolist(),
+        "spray": result.spray.tolist(),
+        "plan_ms": statistics.median(times),
+        "figures": figures.as_dict(),
+        "altitude": result.altitude,
+        "footprint": [result.footprint.semi_x, result.footprint.semi_y, result.footprint.heading],
+    }
+    if np.any(result.altitudes != result.altitude):
+        record["altitudes"] = result.altitudes.tolist()
+    if _holes(case.polygon):
+        record["holes"] = _holes(case.polygon)
+    if case.no_spray:
+        record["no_spray"] = [_ring(z) for z in case.no_spray]
+    if result.pieces:
+        record["pieces"] = [
+            {"waypoints": m.waypoints.tolist(), "spray": m.spray.tolist()} for m in result.pieces
+        ]
+    if case.name:
+        record["name"] = case.name
+    if result.notes:
+        record["notes"] = list(result.notes)
+    return record
 
 
 def write_results(records: list[dict], path: Path, meta: dict) -> Path:

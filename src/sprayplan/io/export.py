@@ -91,6 +91,33 @@ def export(
     return write_geojson(plan, path, figures)
 
 
+def _numbered(path: Path, k: int) -> Path:
+    return path.with_name(f"{path.stem}-{k}{path.suffix}")
+
+
+def write_outputs(
+    plan: Plan, outputs: list[Path], options: MissionOptions | None = None, figures: Figures | None = None
+) -> list[Path]:
+    """Write ``plan`` to each output path; a plan flown as several missions (its pieces or
+    sorties) gets one mission file each (``NAME-1.waypoints``, ...), as does every format
+    when it is cut into sorties. Nothing is written if a mission would leave its field."""
+    missions = flights(plan)
+    if any(p.suffix.lower() in MISSION_SUFFIXES for p in outputs):
+        for mission in missions:
+            check_flyable(mission)  # before writing anything
+    cut = any(len(m.sorties) > 1 for m in plan.missions)
+    written = []
+    for path in outputs:
+        if len(missions) > 1 and (cut or path.suffix.lower() in MISSION_SUFFIXES):
+            from ..evaluate import evaluate
+
+            for k, mission in enumerate(missions, start=1):
+                written.append(export(mission, _numbered(path, k), options, evaluate(mission)))
+        else:
+            written.append(export(plan, path, options, figures))  # every piece in one file
+    return written
+
+
 def check_outputs(paths: list[str | Path]) -> list[Path]:
     """Validate output paths before any planning work (suffixes, duplicates)."""
     result = [Path(p) for p in paths]

@@ -1,4 +1,5 @@
-"""A field outline as read from a file, before it becomes a :class:`~sprayplan.core.field.Field`."""
+"""A field outline as read from a file, before it becomes a :class:`~sprayplan.core.field.Field`;
+and a field of a farm file, with its zones and attributes."""
 
 from __future__ import annotations
 
@@ -25,6 +26,41 @@ class FieldShape:
     no_spray: tuple[np.ndarray, ...] = ()
     parts: tuple[np.ndarray, ...] = ()
     origin: tuple[float, float] | None = None  # (lat, lon) of the local frame, when the file says
+
+
+ZONE_EFFECTS = {
+    "obstacle": "hole",
+    "building": "hole",
+    "windbreak": "hole",
+    "water": "no-spray",
+    "road": "no-spray",
+    "buffer": "no-spray",
+    "no-spray": "no-spray",
+}
+"""What each kind of zone is to the planner."""
+
+
+@dataclass(frozen=True)
+class Zone:
+    """A polygon of ``kind`` (a key of :data:`ZONE_EFFECTS`); ``ring`` is ``(lat, lon)`` rows."""
+
+    kind: str
+    ring: np.ndarray
+
+
+@dataclass(frozen=True)
+class FarmField:
+    """One field of a farm file: ``key`` identifies it in its file (feature id, partfield id),
+    ``shape`` is its outline in degrees, ``zones`` what lies in or near it."""
+
+    key: str
+    shape: FieldShape
+    zones: tuple[Zone, ...] = ()
+    attributes: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.shape.name
 
 
 def short(value: object, limit: int = 60) -> str:

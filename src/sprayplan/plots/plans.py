@@ -256,3 +256,12 @@ def save_sorties_png(plan: Plan, path: str | Path, title: str | None = None) -> 
     ax.legend(loc="upper left", fontsize=7, framealpha=0.8, bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def save_result_png(plan: Plan, path: str | Path) -> Path:
+    """The plan's picture, titled with its field, method and radius: its sorties in colours
+    when it is cut into several, else its path."""
+    title = f"{plan.field.name}: {plan.method}, r = {plan.radius:.2f} m"
+    if len(plan.sorties) > 1:
+        return save_sorties_png(plan, path, title=f"{title}, {len(plan.sorties)} sorties")
+    return save_plan_png(plan, path, title=title)

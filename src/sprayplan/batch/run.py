@@ -1,0 +1,160 @@
+"""A batch of fields into a folder: ``DIR/<field>/`` with each field's missions and picture,
+``DIR/summary.csv`` and ``DIR/plans.gpkg`` (layers ``fields`` and ``paths``, one row per
+field, the summary's columns as attributes).
+
+Each field's folder ends with ``result.json``, written last and atomically, carrying the
+job's fingerprint (field, settings, version): a second run with the same fingerprint takes
+the field from it instead of planning again, so a batch stopped by Ctrl-C resumes where it
+stopped. Fields that failed are tried again.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import shapely
+from tqdm import tqdm
+
+from ..io.atomic import write_text
+from .job import COLUMNS, FORMAT_FILES, FieldJob, FieldOutcome, plan_job
+from .tasks import run_tasks
+
+RESULT_FILE = "result.json"
+SUMMARY_CSV = "summary.csv"
+SUMMARY_GPKG = "plans.gpkg"
+OWNED_SUFFIXES = {Path(name).suffix for name in FORMAT_FILES.values()}
+
+
+def folder_name(text: str) -> str:
+    """A safe folder name from a field's name: letters, digits, ``-``, ``_`` and ``.`` only,
+    no leading dot, at most 60 characters (a name from a file never becomes a path)."""
+    name = re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._")[:60].strip("._")
+    return name or "field"
+
+
+def unique_folders(labels: Sequence[str]) -> list[str]:
+    """:func:`folder_name` of each label, numbered where two would be the same folder."""
+    names = [folder_name(label) for label in labels]
+    seen: dict[str, int] = {}
+    result = []
+    for name in names:
+        count = seen.get(name.lower(), 0)
+        seen[name.lower()] = count + 1
+        result.append(name if count == 0 else f"{name}-{count + 1}")
+    return result
+
+
+def _encode(outcome: FieldOutcome, fingerprint: str) -> str:
+    return json.dumps(
+        {
+            "fingerprint": fingerprint,
+            "row": outcome.row,
+            "files": sorted(outcome.files),
+            "field_wkb": None if outcome.field_wkb is None else outcome.field_wkb.hex(),
+            "path_wkb": None if outcome.path_wkb is None else outcome.path_wkb.hex(),
+        },
+        indent=1,
+    )
+
+
+def _done(folder: Path, fingerprint: str) -> FieldOutcome | None:
+    """The finished outcome kept in ``folder`` for this fingerprint, if every file is there."""
+    try:
+        kept = json.loads((folder / RESULT_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if kept.get("fingerprint") != fingerprint or kept.get("row", {}).get("status") != "ok":
+        return None
+    if not all((folder / name).is_file() for name in kept.get("files", [])):
+        return None
+    hexes = [kept.get("field_wkb"), kept.get("path_wkb")]
+    field_wkb, path_wkb = (None if h is None else bytes.fromhex(h) for h in hexes)
+    return FieldOutcome(kept["row"], {}, field_wkb, path_wkb)
+
+
+def _store(folder: Path, outcome: FieldOutcome, fingerprint: str) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.iterdir():  # a previous run's files that this one does not write
+        if old.is_file() and old.suffix in OWNED_SUFFIXES and old.name not in outcome.files:
+            old.unlink()
+    from ..io.atomic import atomic_path
+
+    for name, data in outcome.files.items():
+        with atomic_path(folder / name) as tmp:
+            tmp.write_bytes(data)
+    write_text(folder / RESULT_FILE, _encode(outcome, fingerprint) + "\n")
+
+
+def summary_csv(rows: Sequence[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: "" if row.get(k) is None else row[k] for k in COLUMNS})
+    return buffer.getvalue()
+
+
+def write_summary(out: Path, outcomes: Sequence[FieldOutcome]) -> list[Path]:
+    """``summary.csv`` and ``plans.gpkg`` of the outcomes, in the batch's order."""
+    from ..io.gis import write_layers
+
+    rows = [o.row for o in outcomes]
+    written = [write_text(out / SUMMARY_CSV, summary_csv(rows))]
+    columns = {c: [row.get(c) for row in rows] for c in COLUMNS}
+    layers = [
+        (
+            "fields",
+            [None if o.field_wkb is None else shapely.from_wkb(o.field_wkb) for o in outcomes],
+            columns,
+        ),
+        ("paths", [None if o.path_wkb is None else shapely.from_wkb(o.path_wkb) for o in outcomes], columns),
+    ]
+    written.append(write_layers(out / SUMMARY_GPKG, layers))
+    return written
+
+
+def run_batch(
+    jobs: Sequence[FieldJob],
+    out: Path,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: bool | None = None,
+) -> tuple[list[FieldOutcome], int]:
+    """Plan every job into ``out`` (see the module's docstring), skipping those finished by
+    an earlier run with the same fingerprint; the outcomes in the jobs' order and how many
+    were skipped. The summary is written even when the run is interrupted."""
+    out.mkdir(parents=True, exist_ok=True)
+    fingerprints = [job.fingerprint() for job in jobs]
+    outcomes: list[FieldOutcome | None] = [
+        _done(out / j.folder, f) for j, f in zip(jobs, fingerprints, strict=True)
+    ]
+    todo = [k for k, outcome in enumerate(outcomes) if outcome is None]
+    skipped = len(jobs) - len(todo)
+    bar = tqdm(
+        total=len(jobs),
+        initial=skipped,
+        desc="fields",
+        unit="field",
+        disable=None if progress is None else not progress,
+    )
+    counts = {"ok": 0, "failed": 0, "skipped": skipped}
+    bar.set_postfix(counts)
+
+    def finished(position: int, outcome: FieldOutcome) -> None:
+        k = todo[position]
+        outcomes[k] = outcome
+        _store(out / jobs[k].folder, outcome, fingerprints[k])
+        counts["ok" if outcome.row["status"] == "ok" else "failed"] += 1
+        bar.set_postfix(counts, refresh=False)
+
+    try:
+        run_tasks(plan_job, [jobs[k] for k in todo], workers, scheduler, bar, finished)
+    finally:
+        bar.close()
+        write_summary(out, [o for o in outcomes if o is not None])
+    return [o for o in outcomes if o is not None], skipped

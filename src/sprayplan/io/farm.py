@@ -1,0 +1,140 @@
+"""Farm data: files of many fields (Shapefile, GeoPackage, FlatGeobuf, GeoJSON
+FeatureCollection, ISOXML ``TASKDATA.XML``), each field with its zones (obstacles, water
+surfaces, roads, ...) and attributes, and the buffer zones a pesticide label prescribes.
+
+A zone's *kind* says what the drone does there (:data:`ZONE_EFFECTS`): ``hole`` kinds are
+obstacles (neither flown over nor sprayed), ``no-spray`` kinds are flown over with the
+sprayer off. ``buffers`` (metres per kind, e.g. ``{"water": 5}``) widen zones of a kind
+into no-spray ground round them, measured in the field's local ENU frame.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from ..core.field import Field
+from ..errors import InputError
+from ..geometry.geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu
+from .shape import ZONE_EFFECTS, FarmField, FieldShape, field_from_shape
+
+GIS_SUFFIXES = (".shp", ".zip", ".gpkg", ".fgb", ".geojson", ".json")
+ISOXML_SUFFIXES = (".xml",)
+FARM_ONLY_SUFFIXES = (".shp", ".zip", ".gpkg", ".fgb", ".xml")
+"""Formats only the farm readers read (GeoJSON has its own single-field reader too)."""
+
+
+def parse_buffers(items: list[str]) -> dict[str, float]:
+    """``["water=5", ...]`` to ``{"water": 5.0}``, each kind known and each width >= 0 m."""
+    buffers = {}
+    for item in items:
+        kind, sep, value = item.partition("=")
+        kind = kind.strip().lower()
+        if not sep or kind not in ZONE_EFFECTS:
+            raise InputError(
+                f"--buffer {item!r}: expected KIND=METRES with KIND one of {', '.join(ZONE_EFFECTS)}"
+            )
+        try:
+            width = float(value)
+        except ValueError:
+            raise InputError(f"--buffer {item!r}: {value!r} is not a number of metres") from None
+        if not np.isfinite(width) or width < 0:
+            raise InputError(f"--buffer {item!r}: the width must be a finite number of metres >= 0")
+        buffers[kind] = width
+    return buffers
+
+
+def _origin(shape: FieldShape) -> GeodeticPoint:
+    every = np.concatenate([shape.exterior, *shape.parts])
+    lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(every[:, 1]))))))
+    return GeodeticPoint(float(np.mean(every[:, 0])), lon0)
+
+
+def _buffered(ring: np.ndarray, width: float, origin: GeodeticPoint) -> np.ndarray:
+    """The ``(lat, lon)`` ring widened by ``width`` metres (its outer ring), in ENU metres."""
+    east, north = geodetic_to_enu(ring[:, 0], ring[:, 1], origin)
+    grown = Polygon(np.column_stack([east, north])).buffer(width, quad_segs=8)
+    if grown.geom_type != "Polygon":
+        grown = shapely.convex_hull(grown)
+    xy = np.asarray(grown.exterior.coords)[:-1]
+    lat, lon = enu_to_geodetic(xy[:, 0], xy[:, 1], origin)
+    return np.column_stack([lat, lon])
+
+
+def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
+    """The plannable field: the outline's holes and no-spray zones with the zones added as
+    their kind says, each widened by its kind's buffer (metres)."""
+    buffers = buffers or {}
+    shape = farm.shape
+    origin = GeodeticPoint(*shape.origin) if shape.origin is not None else _origin(shape)
+    outline = shapely.union_all([Polygon(r[:, ::-1]) for r in (shape.exterior, *shape.parts)])
+    holes, no_spray = list(shape.holes), list(shape.no_spray)
+    for zone in farm.zones:
+        width = buffers.get(zone.kind, 0.0)
+        grown = _buffered(zone.ring, width, origin) if width > 0 else zone.ring
+        if not Polygon(grown[:, ::-1]).intersects(outline):
+            continue  # near the field but, with its buffer, not on it
+        if ZONE_EFFECTS[zone.kind] == "hole":
+            # the obstacle is not flown over; its buffer only keeps the spray away
+            if Polygon(zone.ring[:, ::-1]).intersects(outline):
+                holes.append(zone.ring)
+            if width > 0:
+                no_spray.append(grown)
+        else:
+            no_spray.append(grown)
+    complete = FieldShape(
+        shape.exterior,
+        tuple(holes),
+        shape.name,
+        shape.source,
+        no_spray=tuple(no_spray),
+        parts=shape.parts,
+        origin=(origin.lat, origin.lon),
+    )
+    return field_from_shape(complete)
+
+
+def read_farm(
+    path: str | Path,
+    layer: str | None = None,
+    crs: str | None = None,
+    name_field: str | None = None,
+    reach_m: float = 0.0,
+) -> list[FarmField]:
+    """Every field in a file, in file order. GIS files (:data:`GIS_SUFFIXES`) and ISOXML
+    (``.xml``) may hold many; the single-field formats give one. Zones of a GIS file are
+    given to each field they touch or come within ``reach_m`` metres of."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if not path.exists():
+        raise InputError(f"{path}: no such file")
+    if suffix in ISOXML_SUFFIXES:
+        from .isoxml import read_partfields
+
+        return read_partfields(path)
+    if suffix in GIS_SUFFIXES:
+        from .gis import read_gis_fields
+
+        return read_gis_fields(path, layer=layer, crs=crs, name_field=name_field, reach_m=reach_m)
+    from . import read_field_shape
+
+    return [FarmField("1", read_field_shape(path))]
+
+
+def read_one(
+    path: str | Path, layer: str | None = None, crs: str | None = None, reach_m: float = 0.0
+) -> FarmField:
+    """The one field of a farm file; a file of several is refused with their names."""
+    fields = read_farm(path, layer=layer, crs=crs, reach_m=reach_m)
+    if len(fields) != 1:
+        names = ", ".join(repr(f.name) for f in fields[:5]) + (", ..." if len(fields) > 5 else "")
+        raise InputError(
+            f"{path}: holds {len(fields)} fields ({names}); plan them all with 'sprayplan batch', "
+            "or keep one per file"
+            if fields
+            else f"{path}: holds no field polygon"
+        )
+    return fields[0]
