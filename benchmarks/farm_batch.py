@@ -70,7 +70,7 @@ def main() -> None:
         summaries = []
         if not args.no_serial:
             out = root / "serial"
-            elapsed = _batch(farm, out, args)
+            elapsed = _batch(farm, out, args, "--workers", "1")
             peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
             rows.append(("serial (1 process)", elapsed, f"{peak:.0f}"))
             summaries.append((out / "summary.csv").read_text())

@@ -67,7 +67,7 @@ def _batch(farm: Path, out: Path, *extra: str) -> list[str]:
 @pytest.fixture(scope="module")
 def serial(farm, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("serial")
-    assert main(_batch(farm, out)) == 1  # some failed
+    assert main([*_batch(farm, out), "--workers", "1"]) == 1  # some failed
     return out
 
 
@@ -115,7 +115,7 @@ def test_the_geopackage_has_one_row_per_field_with_its_figures(serial):
 def test_a_second_run_skips_every_finished_field(farm, serial, capsys):
     stamps = {p: p.stat().st_mtime_ns for p in serial.glob("*/mission.waypoints")}
     before = _rows(serial)
-    assert main(_batch(farm, serial)) == 1
+    assert main([*_batch(farm, serial), "--workers", "1"]) == 1
     assert f"{FIELDS - len(FAILING)} already done" in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in serial.glob("*/mission.waypoints")} == stamps
     assert _rows(serial) == before
@@ -124,7 +124,7 @@ def test_a_second_run_skips_every_finished_field(farm, serial, capsys):
 def test_other_settings_plan_again(farm, serial, tmp_path, capsys):
     out = tmp_path / "copy"
     subprocess.run(["cp", "-r", str(serial), str(out)], check=True)
-    assert main([*_batch(farm, out), "--speed", "3"]) == 1
+    assert main([*_batch(farm, out), "--speed", "3", "--workers", "1"]) == 1
     assert " 0 already done" in capsys.readouterr().out
     times = {r["id"]: float(r["planned_time_s"]) for r in _rows(out) if r["status"] == "ok"}
     assert all(times[r["id"]] < float(r["planned_time_s"]) for r in _rows(serial) if r["status"] == "ok")
@@ -132,7 +132,7 @@ def test_other_settings_plan_again(farm, serial, tmp_path, capsys):
 
 def test_interrupted_batch_resumes_where_it_stopped(farm, tmp_path):
     out = tmp_path / "season"
-    command = [sys.executable, "-m", "sprayplan", *_batch(farm, out)]
+    command = [sys.executable, "-m", "sprayplan", *_batch(farm, out)]  # on local Dask workers
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while len(list(out.glob("*/result.json"))) < 5 and time.monotonic() < deadline:
@@ -210,6 +210,12 @@ def test_a_dask_cluster_gives_the_same_summary_and_files(farm, serial, dask_clus
                 assert (out / row["folder"] / name).read_bytes() == (
                     serial / row["folder"] / name
                 ).read_bytes()
+
+
+def test_local_worker_processes_by_default_give_the_same_summary(farm, serial, tmp_path):
+    out = tmp_path / "local"
+    assert main(_batch(farm, out)) == 1  # one worker process per core, on this machine 2
+    assert _rows(out) == _rows(serial)
 
 
 def test_an_unreachable_scheduler_is_a_clear_error(farm, tmp_path, capsys):

@@ -199,9 +199,11 @@ def test_plan_reads_a_farm_file_of_one_field_and_refuses_several(shapefile, tmp_
     assert main(["plan", str(one), "--radius", "2.5", "-o", str(tmp_path / "p.geojson")]) == 0
     assert "North: method spray" in capsys.readouterr().out
     assert main(["plan", str(shapefile), "--radius", "2.5"]) == 2
-    assert (
-        "holds 2 fields ('North', 'South'); plan them all with 'sprayplan batch'" in capsys.readouterr().err
-    )
+    assert "holds 2 fields ('North', 'South'); choose one with --select NAME" in capsys.readouterr().err
+    assert main(["plan", str(shapefile), "--radius", "2.5", "--select", "South"]) == 0
+    assert "South: method spray" in capsys.readouterr().out
+    assert main(["plan", str(shapefile), "--radius", "2.5", "--select", "East"]) == 2
+    assert "no field named or numbered 'East'; its fields: 'North', 'South'" in capsys.readouterr().err
 
 
 ISOXML = """<?xml version="1.0" encoding="UTF-8"?>

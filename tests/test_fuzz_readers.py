@@ -1,4 +1,5 @@
-"""Every reader fuzzed: random bytes, truncations, other encodings and valid files mutated
+"""Every reader fuzzed (the farm formats too: ISOXML, GeoPackage, FlatGeobuf): random bytes,
+truncations, other encodings and valid files mutated
 (missing keys, NaN, strings for numbers, huge numbers, empty rings). The outcome is a field
 or one :class:`SprayplanError` line naming the file, never another exception; through the
 command line, exit code 2, no output file and no traceback."""
@@ -12,8 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pyogrio import raw
 
 import sprayplan
 from sprayplan.cli import main
@@ -49,6 +52,20 @@ def _samples(tmp: Path) -> dict[str, bytes]:
     samples[".waypoints"] = export(plan, tmp / "sample.waypoints").read_bytes()
     samples[".fence"] = export(plan, tmp / "sample.fence").read_bytes()
     samples[".upload.plan"] = samples[".plan"]
+    points = "".join(f'<PNT A="2" C="{lat:.8f}" D="{lon:.8f}"/>' for lat, lon in LATLON)
+    samples[".xml"] = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n<ISO11783_TaskData VersionMajor="4">\n'
+        f'<PFD A="PFD1" C="court"><PLN A="1"><LSG A="1">{points}</LSG></PLN></PFD>\n</ISO11783_TaskData>\n'
+    ).encode()
+    for suffix, driver in ((".gpkg", "GPKG"), (".fgb", "FlatGeobuf")):
+        path = tmp / f"sample{suffix}"
+        polygon = shapely.Polygon(LATLON[:, ::-1])
+        geometry = np.array([shapely.to_wkb(polygon)], dtype=object)
+        names = [np.array(["court"], dtype=object)]
+        raw.write(
+            str(path), geometry, names, ["name"], driver=driver, crs="EPSG:4326", geometry_type="Polygon"
+        )
+        samples[suffix] = path.read_bytes()
     return samples
 
 
@@ -84,8 +101,12 @@ SUFFIXES = [
     ".waypoints",
     ".fence",
     ".upload.plan",
+    ".xml",
+    ".gpkg",
+    ".fgb",
 ]
-FIELD_SUFFIXES = SUFFIXES[:5]
+FIELD_SUFFIXES = [*SUFFIXES[:5], ".xml", ".gpkg", ".fgb"]
+TEXT_SUFFIXES = [s for s in SUFFIXES if s not in (".gpkg", ".fgb")]
 
 
 def _read(path: Path):
@@ -127,7 +148,11 @@ def test_truncated_files(tmp_path, samples, suffix, fraction):
 
 
 @FUZZ
-@given(st.sampled_from(SUFFIXES), st.sampled_from(["utf-16", "utf-32", "cp1252", "shift_jis"]), st.booleans())
+@given(
+    st.sampled_from(TEXT_SUFFIXES),
+    st.sampled_from(["utf-16", "utf-32", "cp1252", "shift_jis"]),
+    st.booleans(),
+)
 def test_other_encodings(tmp_path, samples, suffix, encoding, accent):
     text = samples[suffix].decode()
     if accent:
@@ -195,7 +220,7 @@ CELLS = st.one_of(
 
 
 @FUZZ
-@given(st.sampled_from([".csv", ".poly", ".drops.csv", ".kml", ".waypoints", ".fence"]), st.data())
+@given(st.sampled_from([".csv", ".poly", ".drops.csv", ".kml", ".waypoints", ".fence", ".xml"]), st.data())
 def test_mutated_text(tmp_path, samples, suffix, data):
     lines = samples[suffix].decode().splitlines()
     for _ in range(data.draw(st.integers(1, 3))):

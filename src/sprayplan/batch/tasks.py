@@ -4,6 +4,7 @@ run on a cluster gives exactly what a serial run gives."""
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from typing import Any
@@ -14,13 +15,8 @@ from ..errors import InputError
 
 
 def _client(workers: int, scheduler: str | None, stack: ExitStack):
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise InputError(
-            "running on Dask needs dask.distributed: pip install 'sprayplan[cluster]' "
-            "(or run serially with --workers 1)"
-        ) from None
+    from dask.distributed import Client, LocalCluster
+
     if scheduler is not None:
         try:
             return stack.enter_context(Client(scheduler, timeout="20s"))
@@ -33,6 +29,7 @@ def _client(workers: int, scheduler: str | None, stack: ExitStack):
             processes=True,
             dashboard_address=None,
             host="127.0.0.1",
+            silence_logs=logging.ERROR,  # a Ctrl-C cancels tasks: not worth a warning each
         )
     )
     return stack.enter_context(Client(cluster))
@@ -52,6 +49,7 @@ def run_tasks(
     as each task finishes (in finishing order) and ``progress`` is advanced by one."""
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
+    workers = min(workers, len(items))  # a cluster for one task costs more than it saves
     results: list = [None] * len(items)
 
     def finished(index: int, result: Any) -> None:
@@ -61,7 +59,7 @@ def run_tasks(
         if progress is not None:
             progress.update(1)
 
-    if scheduler is None and workers == 1:
+    if scheduler is None and workers <= 1:
         for index, item in enumerate(items):
             finished(index, function(item))
         return results

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import os
 import sys
 from pathlib import Path
 
@@ -91,7 +92,7 @@ def add_parser(commands) -> None:
         metavar="LIST",
         help=f"files for each field (default {','.join(DEFAULT_FORMATS)}; of {','.join(FORMAT_FILES)})",
     )
-    add_cluster_options(p)
+    add_cluster_options(p, default_workers=os.cpu_count() or 1)
     add_plan_options(p)
     p.set_defaults(run=run)
 

@@ -100,14 +100,15 @@ def add_farm_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+def add_cluster_options(parser: argparse.ArgumentParser, default_workers: int = 1) -> None:
     """Where the tasks run: this process, local Dask worker processes, or a Dask cluster."""
+    default = "this process" if default_workers == 1 else f"{default_workers}, one per core"
     parser.add_argument(
         "--workers",
         type=int,
-        default=1,
+        default=default_workers,
         metavar="N",
-        help="run on N local Dask worker processes (default 1: in this process)",
+        help=f"run on N local Dask worker processes, 1: in this process (default {default})",
     )
     parser.add_argument(
         "--scheduler",

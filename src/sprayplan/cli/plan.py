@@ -32,6 +32,7 @@ def add_parser(commands) -> None:
         "of one field (.shp, .zip, .gpkg, .fgb, ISOXML .xml)",
     )
     add_farm_options(p)
+    p.add_argument("--select", metavar="NAME", help="the field of a farm file to plan, by name or id")
     p.add_argument(
         "--no-spray",
         metavar="FILE",
@@ -182,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
 
     outputs = check_outputs(([args.output] if args.output else []) + list(args.mission))
     options = mission_options(args)
-    field = read_field(args.field, args.no_spray, args.layer, args.crs, args.buffer)
+    field = read_field(args.field, args.no_spray, args.layer, args.crs, args.buffer, args.select)
     result = plan(
         field,
         start=local(field, args.start),

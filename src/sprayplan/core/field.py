@@ -20,7 +20,7 @@ from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import FieldError
-from ..geometry.geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu
+from ..geometry.geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu, mean_point
 from ..geometry.polyline import cyclic_next, cyclic_previous, signed_area
 from ..geometry.region import convex_ring, erode, polygons_of
 
@@ -263,9 +263,7 @@ class Field:
                 what = "field" if k == 0 else f"field part {k + 1}"
                 raise FieldError(f"{what} needs a list of (lat, lon) vertices")
         if origin is None:
-            every = np.concatenate(outers)
-            lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(every[:, 1]))))))
-            origin = GeodeticPoint(float(np.mean(every[:, 0])), lon0)
+            origin = mean_point(np.concatenate(outers))
 
         def local(rows: np.ndarray) -> np.ndarray:
             rows = np.asarray(rows, float)

@@ -44,6 +44,14 @@ def check_latlon(lat: float, lon: float, where: str = "") -> None:
         raise InputError(f"{prefix}longitude {lon:g} is outside [-180, 180]")
 
 
+def mean_point(latlon: np.ndarray) -> GeodeticPoint:
+    """The mean of ``(lat, lon)`` rows (degrees), the longitude averaged round the circle so
+    that a field across the antimeridian gets an origin on it: a field's local frame."""
+    rows = np.asarray(latlon, float)
+    lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(rows[:, 1]))))))
+    return GeodeticPoint(float(np.mean(rows[:, 0])), lon0)
+
+
 def geodetic_to_enu(lat: np.ndarray, lon: np.ndarray, origin: GeodeticPoint) -> tuple[np.ndarray, np.ndarray]:
     """East and north (m) of ground points (degrees) relative to ``origin``."""
     e, n, _u = pymap3d.geodetic2enu(

@@ -61,17 +61,18 @@ def read_field(
     layer: str | None = None,
     crs: str | None = None,
     buffers: dict[str, float] | None = None,
+    select: str | None = None,
 ) -> Field:
     """Read and validate a field from a file, with the polygons of a ``no_spray`` file as
     no-spray zones; the local origin is the field's vertices' mean. A farm file (Shapefile,
-    GeoPackage, FlatGeobuf, ISOXML) must hold one field; its zones are widened by ``buffers``
-    (metres per zone kind)."""
+    GeoPackage, FlatGeobuf, ISOXML) must hold one field, or ``select`` names (or numbers)
+    one; its zones are widened by ``buffers`` (metres per zone kind)."""
     from .farm import FARM_ONLY_SUFFIXES, read_one, to_field
 
     zones = tuple(read_zones(no_spray)) if no_spray is not None else ()
-    if Path(path).suffix.lower() in FARM_ONLY_SUFFIXES or buffers:
+    if Path(path).suffix.lower() in FARM_ONLY_SUFFIXES or buffers or select is not None:
         reach = max((buffers or {}).values(), default=0.0)
-        farm = read_one(path, layer=layer, crs=crs, reach_m=reach)
+        farm = read_one(path, layer=layer, crs=crs, reach_m=reach, select=select)
         shape = farm.shape
         farm = type(farm)(farm.key, replace(shape, no_spray=(*shape.no_spray, *zones)), farm.zones)
         return to_field(farm, buffers)

@@ -18,7 +18,7 @@ from shapely.geometry import Polygon
 
 from ..core.field import Field
 from ..errors import InputError
-from ..geometry.geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu
+from ..geometry.geodesy import GeodeticPoint, enu_to_geodetic, geodetic_to_enu, mean_point
 from .shape import ZONE_EFFECTS, FarmField, FieldShape, field_from_shape
 
 GIS_SUFFIXES = (".shp", ".zip", ".gpkg", ".fgb", ".geojson", ".json")
@@ -47,12 +47,6 @@ def parse_buffers(items: list[str]) -> dict[str, float]:
     return buffers
 
 
-def _origin(shape: FieldShape) -> GeodeticPoint:
-    every = np.concatenate([shape.exterior, *shape.parts])
-    lon0 = float(np.degrees(np.angle(np.mean(np.exp(1j * np.radians(every[:, 1]))))))
-    return GeodeticPoint(float(np.mean(every[:, 0])), lon0)
-
-
 def _buffered(ring: np.ndarray, width: float, origin: GeodeticPoint) -> np.ndarray:
     """The ``(lat, lon)`` ring widened by ``width`` metres (its outer ring), in ENU metres."""
     east, north = geodetic_to_enu(ring[:, 0], ring[:, 1], origin)
@@ -69,7 +63,11 @@ def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
     their kind says, each widened by its kind's buffer (metres)."""
     buffers = buffers or {}
     shape = farm.shape
-    origin = GeodeticPoint(*shape.origin) if shape.origin is not None else _origin(shape)
+    origin = (
+        GeodeticPoint(*shape.origin)
+        if shape.origin is not None
+        else mean_point(np.concatenate([shape.exterior, *shape.parts]))
+    )
     outline = shapely.union_all([Polygon(r[:, ::-1]) for r in (shape.exterior, *shape.parts)])
     holes, no_spray = list(shape.holes), list(shape.no_spray)
     for zone in farm.zones:
@@ -125,15 +123,26 @@ def read_farm(
 
 
 def read_one(
-    path: str | Path, layer: str | None = None, crs: str | None = None, reach_m: float = 0.0
+    path: str | Path,
+    layer: str | None = None,
+    crs: str | None = None,
+    reach_m: float = 0.0,
+    select: str | None = None,
 ) -> FarmField:
-    """The one field of a farm file; a file of several is refused with their names."""
+    """The one field of a farm file, or the one named (or of id) ``select``; a file of
+    several fields and no choice is refused with their names."""
     fields = read_farm(path, layer=layer, crs=crs, reach_m=reach_m)
+    names = ", ".join(repr(f.name) for f in fields[:5]) + (", ..." if len(fields) > 5 else "")
+    if select is not None:
+        chosen = [f for f in fields if select in (f.name, f.key)]
+        if len(chosen) != 1:
+            found = "no field" if not chosen else f"{len(chosen)} fields"
+            raise InputError(f"{path}: {found} named or numbered {select!r}; its fields: {names}")
+        return chosen[0]
     if len(fields) != 1:
-        names = ", ".join(repr(f.name) for f in fields[:5]) + (", ..." if len(fields) > 5 else "")
         raise InputError(
-            f"{path}: holds {len(fields)} fields ({names}); plan them all with 'sprayplan batch', "
-            "or keep one per file"
+            f"{path}: holds {len(fields)} fields ({names}); choose one with --select NAME, or plan "
+            "them all with 'sprayplan batch'"
             if fields
             else f"{path}: holds no field polygon"
         )
