@@ -26,6 +26,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from pyproj import Geod
+
 from sprayplan.experiments.farm import synthetic_farm, write_farm
 
 
@@ -62,9 +64,13 @@ def main() -> None:
         t0 = time.perf_counter()
         fields = synthetic_farm(args.fields, seed=args.seed)
         farm = write_farm(root / "farm.gpkg", fields)
+        geod = Geod(ellps="WGS84")
+        hectares = sum(abs(geod.geometry_area_perimeter(p)[0]) for _, p in fields) / 1e4
+        with_obstacles = sum(1 for _, p in fields if len(p.interiors))
         print(
-            f"{datetime.date.today()}: {args.fields} fields (seed {args.seed}), r = {args.radius:g} m, "
-            f"formats {args.formats}; farm written in {time.perf_counter() - t0:.1f} s"
+            f"{datetime.date.today()}: {args.fields} fields (seed {args.seed}; {hectares:,.0f} ha, "
+            f"{with_obstacles} with obstacles), r = {args.radius:g} m, formats {args.formats}; "
+            f"farm written in {time.perf_counter() - t0:.1f} s"
         )
         rows = []
         summaries = []

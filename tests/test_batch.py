@@ -17,9 +17,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
+from hypothesis import example, given
+from hypothesis import strategies as st
 from pymavlink import mavwp
 from pyogrio import raw
 
+from sprayplan.batch.run import unique_folders
 from sprayplan.cli import main
 from sprayplan.experiments.farm import synthetic_farm, write_farm
 
@@ -41,6 +44,16 @@ def farm(tmp_path_factory) -> Path:
     radius[5] = None  # no attribute value: the command's --radius
     path = tmp_path_factory.mktemp("farm") / "season.gpkg"
     return write_farm(path, fields, {"SWATH_R": radius})
+
+
+@given(st.lists(st.text(max_size=80), min_size=1, max_size=8))
+@example(["North", "North-2", "north", "../../etc/passwd", ".hidden", ""])
+def test_folder_names_stay_inside_the_batch_folder_and_differ(names):
+    folders = unique_folders(names)
+    assert len({f.lower() for f in folders}) == len(folders)
+    for folder in folders:
+        assert folder and "/" not in folder and "\\" not in folder and not folder.startswith(".")
+        assert len(folder) <= 64 and Path(folder).name == folder
 
 
 def _rows(out: Path) -> list[dict]:

@@ -1,3 +1,15 @@
 """Many fields at once: one task per field, run in this process or on a Dask cluster
 (:mod:`.tasks`); a batch of fields planned into a folder each, with a summary, resumable
 (:mod:`.job`, :mod:`.run`)."""
+
+FORMAT_FILES = {
+    "geojson": "plan.geojson",
+    "waypoints": "mission.waypoints",
+    "plan": "mission.plan",
+    "fence": "mission.fence",
+    "fen": "mission.fen",
+    "kml": "plan.kml",
+    "png": "plan.png",
+}
+"""Each output format a batch can write, and its file in the field's folder."""
+DEFAULT_FORMATS = ("geojson", "waypoints", "plan", "png")

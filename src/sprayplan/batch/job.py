@@ -24,18 +24,7 @@ from ..evaluate import evaluate
 from ..io.export import flights, write_outputs
 from ..vehicle.autopilot import AutopilotModel, mission_time
 from ..vehicle.mission import MissionOptions, mission_holds
-
-FORMAT_FILES = {
-    "geojson": "plan.geojson",
-    "waypoints": "mission.waypoints",
-    "plan": "mission.plan",
-    "fence": "mission.fence",
-    "fen": "mission.fen",
-    "kml": "plan.kml",
-    "png": "plan.png",
-}
-"""Each output format a batch can write, and its file in the field's folder."""
-DEFAULT_FORMATS = ("geojson", "waypoints", "plan", "png")
+from . import DEFAULT_FORMATS, FORMAT_FILES
 
 COLUMNS = (
     "id",

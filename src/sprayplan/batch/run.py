@@ -21,7 +21,8 @@ import shapely
 from tqdm import tqdm
 
 from ..io.atomic import write_text
-from .job import COLUMNS, FORMAT_FILES, FieldJob, FieldOutcome, plan_job
+from . import FORMAT_FILES
+from .job import COLUMNS, FieldJob, FieldOutcome, plan_job
 from .tasks import run_tasks
 
 RESULT_FILE = "result.json"
@@ -31,21 +32,26 @@ OWNED_SUFFIXES = {Path(name).suffix for name in FORMAT_FILES.values()}
 
 
 def folder_name(text: str) -> str:
-    """A safe folder name from a field's name: letters, digits, ``-``, ``_`` and ``.`` only,
-    no leading dot, at most 60 characters (a name from a file never becomes a path)."""
-    name = re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._")[:60].strip("._")
+    """A safe folder name from a field's name: letters (any script), digits, ``-``, ``_`` and
+    ``.`` only, no leading dot, at most 60 characters (a name from a file never becomes a
+    path)."""
+    name = re.sub(r"[^\w.-]+", "_", text).strip("._")[:60].strip("._")
     return name or "field"
 
 
 def unique_folders(labels: Sequence[str]) -> list[str]:
-    """:func:`folder_name` of each label, numbered where two would be the same folder."""
-    names = [folder_name(label) for label in labels]
-    seen: dict[str, int] = {}
+    """:func:`folder_name` of each label, numbered where two would be the same folder
+    (case aside, for case-insensitive disks)."""
+    used: set[str] = set()
     result = []
-    for name in names:
-        count = seen.get(name.lower(), 0)
-        seen[name.lower()] = count + 1
-        result.append(name if count == 0 else f"{name}-{count + 1}")
+    for label in labels:
+        name = base = folder_name(label)
+        count = 1
+        while name.lower() in used:
+            count += 1
+            name = f"{base}-{count}"
+        used.add(name.lower())
+        result.append(name)
     return result
 
 

@@ -30,7 +30,7 @@ ATTRIBUTE_OPTIONS = {
 
 
 def _formats(text: str) -> tuple[str, ...]:
-    from ..batch.job import FORMAT_FILES
+    from ..batch import FORMAT_FILES
 
     names = tuple(dict.fromkeys(n.strip().lower().lstrip(".") for n in text.split(",") if n.strip()))
     unknown = [n for n in names if n not in FORMAT_FILES]
@@ -57,7 +57,7 @@ def _attributes(text: str) -> dict[str, str]:
 
 
 def add_parser(commands) -> None:
-    from ..batch.job import DEFAULT_FORMATS, FORMAT_FILES
+    from ..batch import DEFAULT_FORMATS, FORMAT_FILES
 
     p = commands.add_parser(
         "batch",
