@@ -19,7 +19,7 @@ def _client(workers: int, scheduler: str | None, stack: ExitStack):
 
     if scheduler is not None:
         try:
-            return stack.enter_context(Client(scheduler, timeout="20s"))
+            return stack.enter_context(Client(scheduler, timeout="10s"))
         except (OSError, TimeoutError) as exc:
             raise InputError(f"cannot reach the Dask scheduler at {scheduler} ({exc})") from None
     cluster = stack.enter_context(
