@@ -21,6 +21,7 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 from pymavlink import mavwp
 from pyogrio import raw
+from pyproj import Geod
 
 from sprayplan.batch.run import unique_folders
 from sprayplan.cli import main
@@ -123,6 +124,10 @@ def test_the_geopackage_has_one_row_per_field_with_its_figures(serial):
     fields = shapely.from_wkb(raw.read(str(serial / "plans.gpkg"), layer="fields")[2][ok])
     paths = shapely.from_wkb(raw.read(str(serial / "plans.gpkg"), layer="paths")[2][ok])
     assert all(f.buffer(1e-6).contains(p) for f, p in zip(fields, paths, strict=True))  # paths inside fields
+    geod = Geod(ellps="WGS84")
+    hectares = [abs(geod.geometry_area_perimeter(f)[0]) / 1e4 for f in fields]
+    listed = [float(r["area_ha"]) for r in rows if r["status"] == "ok"]
+    assert np.allclose(hectares, listed, rtol=1e-3)
 
 
 def test_a_second_run_skips_every_finished_field(farm, serial, capsys):

@@ -44,10 +44,11 @@ COLUMNS = (
     "source",
     "error",
 )
-"""The summary's columns: ``time_s`` is the ArduCopter model's time of every mission (take-off
-and landing included), ``planned_time_s`` the planning model's; ``liquid_l`` is known when a
-tank and rate are given; ``excursion_m`` is the path's largest excursion outside the field
-eroded by the footprint (0 for a safe plan)."""
+"""The summary's columns: ``area_ha`` is the field less its obstacles, ``time_s`` the
+ArduCopter model's time of every mission (take-off and landing included), ``planned_time_s``
+the planning model's; ``liquid_l`` is known when a tank and rate are given; ``excursion_m``
+is the path's largest excursion outside the field eroded by the footprint (0 for a safe
+plan)."""
 
 
 @dataclass(frozen=True)
@@ -118,11 +119,15 @@ def _row(job: FieldJob, **values) -> dict:
     return row
 
 
+def _hectares(job: FieldJob) -> float | None:
+    """The field's area (ha), its obstacles excluded (no-spray zones are part of it)."""
+    return None if job.field is None else round(job.field.polygon.area / 1e4, 4)
+
+
 def failed(job: FieldJob, message: str) -> FieldOutcome:
     """The outcome of a job that failed, with the error's message."""
-    area = round(job.field.polygon.area / 1e4, 4) if job.field is not None else None
     return FieldOutcome(
-        _row(job, status="failed", error=message, area_ha=area),
+        _row(job, status="failed", error=message, area_ha=_hectares(job)),
         field_wkb=None if job.field is None else field_wkb(job.field),
     )
 
@@ -166,7 +171,7 @@ def plan_job(job: FieldJob) -> FieldOutcome:
     row = _row(
         job,
         status="ok",
-        area_ha=round(figures.field_area_m2 / 1e4, 4),
+        area_ha=_hectares(job),
         length_m=round(figures.path_length_m, 2),
         time_s=None if time_s is None else round(time_s, 1),
         planned_time_s=round(figures.flight_time_s, 1),
