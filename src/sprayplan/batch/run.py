@@ -20,7 +20,7 @@ from pathlib import Path
 import shapely
 from tqdm import tqdm
 
-from ..io.atomic import write_text
+from ..io.atomic import atomic_path, write_text
 from . import FORMAT_FILES
 from .job import COLUMNS, FieldJob, FieldOutcome, plan_job
 from .tasks import run_tasks
@@ -88,8 +88,6 @@ def _store(folder: Path, outcome: FieldOutcome, fingerprint: str) -> None:
     for old in folder.iterdir():  # a previous run's files that this one does not write
         if old.is_file() and old.suffix in OWNED_SUFFIXES and old.name not in outcome.files:
             old.unlink()
-    from ..io.atomic import atomic_path
-
     for name, data in outcome.files.items():
         with atomic_path(folder / name) as tmp:
             tmp.write_bytes(data)
@@ -113,12 +111,8 @@ def write_summary(out: Path, outcomes: Sequence[FieldOutcome]) -> list[Path]:
     written = [write_text(out / SUMMARY_CSV, summary_csv(rows))]
     columns = {c: [row.get(c) for row in rows] for c in COLUMNS}
     layers = [
-        (
-            "fields",
-            [None if o.field_wkb is None else shapely.from_wkb(o.field_wkb) for o in outcomes],
-            columns,
-        ),
-        ("paths", [None if o.path_wkb is None else shapely.from_wkb(o.path_wkb) for o in outcomes], columns),
+        ("fields", list(shapely.from_wkb([o.field_wkb for o in outcomes])), columns),
+        ("paths", list(shapely.from_wkb([o.path_wkb for o in outcomes])), columns),
     ]
     written.append(write_layers(out / SUMMARY_GPKG, layers))
     return written
@@ -162,5 +156,6 @@ def run_batch(
         run_tasks(plan_job, [jobs[k] for k in todo], workers, scheduler, bar, finished)
     finally:
         bar.close()
-        write_summary(out, [o for o in outcomes if o is not None])
-    return [o for o in outcomes if o is not None], skipped
+        settled = [o for o in outcomes if o is not None]  # all of them unless interrupted
+        write_summary(out, settled)
+    return settled, skipped

@@ -7,6 +7,7 @@ import argparse
 import copy
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputError, SprayplanError
@@ -138,43 +139,35 @@ def build_jobs(args: argparse.Namespace) -> list:
     several = len(args.fields) > 1
     names = [Path(name).name for name in args.fields]
     distinct = len(set(names)) == len(names)
-    entries = []
+    jobs = []
     for name in args.fields:
         path = Path(name)
         label = path.name if distinct else str(path)
         try:
             farms = read_farm(path, args.layer, args.crs, args.name_field, reach)
+            if not farms:
+                raise InputError(f"{path}: holds no field polygon")
         except SprayplanError as exc:
-            entries.append((label, path.stem, str(path), None, {}, None, str(exc)))
+            jobs.append(FieldJob(label, path.stem, "", str(path), None, formats=args.formats, error=str(exc)))
             continue
-        if not farms:
-            entries.append(
-                (path.name, path.stem, str(path), None, {}, None, f"{path}: holds no field polygon")
-            )
         for farm in farms:
             key = f"{label}:{farm.key}" if several else farm.key
-            field, keywords, options, error = None, {}, None, ""
+            job = FieldJob(key, farm.name, "", farm.shape.source, None, formats=args.formats)
             try:
                 field = to_field(farm, args.buffer)
+                job = replace(job, field=field)
                 keywords, options = _settings(farm, args)
+                job = replace(job, keywords=keywords, options=options)
             except SprayplanError as exc:
-                error = str(exc)
-            entries.append((key, farm.name, farm.shape.source, field, keywords, options, error))
-    folders = unique_folders([f"{name}" if name else key for key, name, *_ in entries])
-    jobs = []
-    for (key, name, source, field, keywords, options, error), folder in zip(entries, folders, strict=True):
-        extra = {} if options is None else {"options": options}
-        jobs.append(
-            FieldJob(key, name, folder, source, field, keywords, formats=args.formats, error=error, **extra)
-        )
-    return jobs
+                job = replace(job, error=str(exc))
+            jobs.append(job)
+    folders = unique_folders([job.name or job.key for job in jobs])
+    return [replace(job, folder=folder) for job, folder in zip(jobs, folders, strict=True)]
 
 
 def run(args: argparse.Namespace) -> int:
     from ..batch.run import SUMMARY_CSV, SUMMARY_GPKG, run_batch
 
-    if args.workers < 1:
-        raise InputError(f"--workers must be at least 1, got {args.workers}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: is a file, not a folder")

@@ -100,12 +100,23 @@ def add_farm_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def positive_count(text: str) -> int:
+    """A whole number of at least 1 (worker processes)."""
+    try:
+        count = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if count < 1:
+        raise argparse.ArgumentTypeError(f"--workers must be at least 1, got {count}")
+    return count
+
+
 def add_cluster_options(parser: argparse.ArgumentParser, default_workers: int = 1) -> None:
     """Where the tasks run: this process, local Dask worker processes, or a Dask cluster."""
     default = "this process" if default_workers == 1 else f"{default_workers}, one per core"
     parser.add_argument(
         "--workers",
-        type=int,
+        type=positive_count,
         default=default_workers,
         metavar="N",
         help=f"run on N local Dask worker processes, 1: in this process (default {default})",

@@ -66,6 +66,11 @@ def synthetic_farm(
     rng = np.random.default_rng(seed)
     pitch = 3.2 * math.sqrt(area_ha[1] * 1e4)  # the largest field and a lane between
     columns = math.ceil(math.sqrt(count))
+
+    def lonlat(xy: np.ndarray) -> np.ndarray:
+        lat, lon = enu_to_geodetic(xy[:, 0], xy[:, 1], centre)
+        return np.column_stack([lon, lat])
+
     fields = []
     for k in range(count):
         outline = _outline(rng, rng.uniform(*area_ha) * 1e4)
@@ -74,11 +79,6 @@ def synthetic_farm(
             outline = shapely.Polygon(outline.exterior, [h.exterior for h in holes]) if holes else outline
         offset = ((k % columns) - columns / 2) * pitch, ((k // columns) - columns / 2) * pitch
         placed = affinity.translate(outline, *offset)
-
-        def lonlat(xy: np.ndarray) -> np.ndarray:
-            lat, lon = enu_to_geodetic(xy[:, 0], xy[:, 1], centre)
-            return np.column_stack([lon, lat])
-
         fields.append((f"field {k + 1:04d}", shapely.transform(placed, lonlat)))
     return fields
 

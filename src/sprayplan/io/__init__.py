@@ -73,8 +73,7 @@ def read_field(
     if Path(path).suffix.lower() in FARM_ONLY_SUFFIXES or buffers or select is not None:
         reach = max((buffers or {}).values(), default=0.0)
         farm = read_one(path, layer=layer, crs=crs, reach_m=reach, select=select)
-        shape = farm.shape
-        farm = type(farm)(farm.key, replace(shape, no_spray=(*shape.no_spray, *zones)), farm.zones)
+        farm = replace(farm, shape=replace(farm.shape, no_spray=(*farm.shape.no_spray, *zones)))
         return to_field(farm, buffers)
     return field_from_shape(read_field_shape(path), zones)
 

@@ -72,17 +72,15 @@ def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
     holes, no_spray = list(shape.holes), list(shape.no_spray)
     for zone in farm.zones:
         width = buffers.get(zone.kind, 0.0)
-        grown = _buffered(zone.ring, width, origin) if width > 0 else zone.ring
-        if not Polygon(grown[:, ::-1]).intersects(outline):
-            continue  # near the field but, with its buffer, not on it
-        if ZONE_EFFECTS[zone.kind] == "hole":
-            # the obstacle is not flown over; its buffer only keeps the spray away
-            if Polygon(zone.ring[:, ::-1]).intersects(outline):
-                holes.append(zone.ring)
-            if width > 0:
+        on_field = Polygon(zone.ring[:, ::-1]).intersects(outline)
+        if ZONE_EFFECTS[zone.kind] == "hole" and on_field:
+            holes.append(zone.ring)  # not flown over; a buffer only keeps the spray away
+        if width > 0:
+            grown = _buffered(zone.ring, width, origin)
+            if Polygon(grown[:, ::-1]).intersects(outline):  # a zone beside the field counts by it
                 no_spray.append(grown)
-        else:
-            no_spray.append(grown)
+        elif ZONE_EFFECTS[zone.kind] == "no-spray" and on_field:
+            no_spray.append(zone.ring)
     complete = FieldShape(
         shape.exterior,
         tuple(holes),
