@@ -18,8 +18,11 @@ they must be identical.
 from __future__ import annotations
 
 import argparse
+import csv
 import datetime
+import io
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -109,6 +112,18 @@ def main() -> None:
             print(f"| {name} | {elapsed:.1f} s | {args.fields / elapsed:.2f} | {peak} |")
         if len(summaries) == 2:
             print(f"\nsummaries identical: {summaries[0] == summaries[1]}")
+        rows = [r for r in csv.DictReader(io.StringIO(summaries[-1])) if r["status"] == "ok"]
+        figure = {
+            c: [float(r[c]) for r in rows]
+            for c in ("reachable_coverage", "excursion_m", "length_m", "time_s")
+        }
+        coverage = figure["reachable_coverage"]
+        print(
+            f"{len(rows)} fields planned: reachable coverage mean {statistics.mean(coverage):.5f}, "
+            f"worst {min(coverage):.5f}; largest excursion {max(figure['excursion_m']):.4f} m; "
+            f"{sum(figure['length_m']) / 1000:,.0f} km flown in {sum(figure['time_s']) / 3600:,.0f} h "
+            "(ArduCopter model)"
+        )
 
 
 if __name__ == "__main__":
