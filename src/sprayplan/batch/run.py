@@ -68,15 +68,18 @@ def _encode(outcome: FieldOutcome, fingerprint: str) -> str:
     )
 
 
-def _done(folder: Path, fingerprint: str) -> FieldOutcome | None:
-    """The finished outcome kept in ``folder`` for this fingerprint, if every file is there."""
+def _kept(folder: Path, fingerprint: str, only_ok: bool = True) -> FieldOutcome | None:
+    """The outcome kept in ``folder`` for this fingerprint: one that planned with every file
+    still there, or with ``only_ok=False`` one that failed too."""
     try:
         kept = json.loads((folder / RESULT_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if kept.get("fingerprint") != fingerprint or kept.get("row", {}).get("status") != "ok":
+    if kept.get("fingerprint") != fingerprint:
         return None
-    if not all((folder / name).is_file() for name in kept.get("files", [])):
+    if only_ok and kept.get("row", {}).get("status") != "ok":
+        return None
+    if only_ok and not all((folder / name).is_file() for name in kept.get("files", [])):
         return None
     hexes = [kept.get("field_wkb"), kept.get("path_wkb")]
     field_wkb, path_wkb = (None if h is None else bytes.fromhex(h) for h in hexes)
@@ -131,7 +134,7 @@ def run_batch(
     out.mkdir(parents=True, exist_ok=True)
     fingerprints = [job.fingerprint() for job in jobs]
     outcomes: list[FieldOutcome | None] = [
-        _done(out / j.folder, f) for j, f in zip(jobs, fingerprints, strict=True)
+        _kept(out / j.folder, f) for j, f in zip(jobs, fingerprints, strict=True)
     ]
     todo = [k for k, outcome in enumerate(outcomes) if outcome is None]
     skipped = len(jobs) - len(todo)
@@ -147,8 +150,8 @@ def run_batch(
 
     def finished(position: int, outcome: FieldOutcome) -> None:
         k = todo[position]
-        outcomes[k] = outcome
         _store(out / jobs[k].folder, outcome, fingerprints[k])
+        outcomes[k] = outcome
         counts["ok" if outcome.row["status"] == "ok" else "failed"] += 1
         bar.set_postfix(counts, refresh=False)
 
@@ -156,6 +159,9 @@ def run_batch(
         run_tasks(plan_job, [jobs[k] for k in todo], workers, scheduler, bar, finished)
     finally:
         bar.close()
+        for k in todo:  # a Ctrl-C between a field's result.json and its outcome: take the file
+            if outcomes[k] is None:
+                outcomes[k] = _kept(out / jobs[k].folder, fingerprints[k], only_ok=False)
         settled = [o for o in outcomes if o is not None]  # all of them unless interrupted
         write_summary(out, settled)
     return settled, skipped
