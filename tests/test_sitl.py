@@ -170,6 +170,42 @@ def test_a_plan_uploads_its_mission_fence_with_exclusions_and_rally(tmp_path):
     assert "fence: " in result.stdout and "rally: 1 items uploaded and verified" in result.stdout
 
 
+def test_the_map_page_uploads_its_plan_as_the_vehicle_keeps_it(tmp_path):
+    from starlette.testclient import TestClient
+
+    from sprayplan.cli.serve import settings_reader
+    from sprayplan.web.app import create_app
+
+    lat, lon = sitl.HOME[:2]
+    m_lat, m_lon = 1 / 110_800.0, 1 / 104_900.0
+
+    def ring(points):
+        return [[lat + y * m_lat, lon + x * m_lon] for x, y in points]
+
+    body = {
+        "field": {
+            "fields": [ring([(0, 0), (40, 0), (40, 25), (0, 25)])],
+            "holes": [ring([(15, 8), (21, 8), (21, 14), (15, 14)])],
+        },
+        "start": [lat + 2 * m_lat, lon + 2 * m_lon],
+        "settings": {"radius": 2.5},
+    }
+    page = TestClient(create_app(settings_reader()), base_url="http://127.0.0.1")
+    path = tmp_path / "page.plan"
+    path.write_bytes(page.post("/api/export/plan", json=body).content)
+    expected = plan_file(path)
+    with sitl.Vehicle(tmp_path / "vehicle") as vehicle:
+        vehicle.wait_ready()
+        answer = page.post("/api/upload", json={**body, "connect": vehicle.upload_address})
+        lines = [json.loads(line) for line in answer.text.splitlines()]
+        assert "done" in lines[-1], lines[-1]
+        kept = {kind: sitl.download(vehicle, kind) for kind in expected}
+    progress = [line["progress"] for line in lines[:-1]]
+    assert f"mission: {len(expected[0])} items uploaded and verified" in progress
+    for kind, items in expected.items():
+        assert_vehicle_keeps(items, kept[kind], kind)
+
+
 def test_a_fence_file_uploads_as_the_vehicle_keeps_fences(tmp_path):
     path = export(obstacle_plan(), tmp_path / "plaza.fence")
     with sitl.Vehicle(tmp_path / "vehicle") as vehicle:

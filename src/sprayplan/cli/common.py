@@ -194,25 +194,14 @@ def describe_footprint(result) -> str:
     )
 
 
-def flown(result, options, spray_speed_min: float):
-    """The ArduCopter model's flight of the mission as written (its holds), and the
-    ``SPRAY_SPEED_MIN`` advice: ``(figures, holds, advice m/s, advised figures)``."""
-    from ..evaluate.flown import judged, recommend_spray_speed_min
-    from ..vehicle.autopilot import AutopilotModel, fly
-    from ..vehicle.mission import mission_holds
-
-    holds = mission_holds(result, options)
-    model = AutopilotModel(spray_speed_min=spray_speed_min)
-    flight = fly(result, model=model, holds=holds)  # one flight: the advice only re-runs the pump
-    figures = judged(result, flight)
-    advice, advised = recommend_spray_speed_min(result, model=model, holds=holds, flown=flight)
-    return figures, holds, advice, advised
-
-
 def autopilot_report(result, options, spray_speed_min: float, report=None) -> str:
     """What the ArduCopter model (calibrated on SITL) says the drone really achieves, and
-    the advice it gives; ``report`` is :func:`flown`'s answer when already computed."""
-    figures, holds, advice, advised = report or flown(result, options, spray_speed_min)
+    the advice it gives; ``report`` is :func:`~sprayplan.evaluate.flown.flown_report`'s
+    answer when already computed."""
+    from ..evaluate.flown import flown_report
+
+    report = report or flown_report(result, options, spray_speed_min)
+    figures, holds, advice, advised = report.figures, report.holds, report.advice, report.advised
     held = int(np.count_nonzero(holds))
     lines = [
         "ArduCopter model (S-curve legs, blended corners, sprayer off below "

@@ -10,8 +10,9 @@ import numpy as np
 
 from ..api import DEFAULT_METHOD, plan
 from ..evaluate import evaluate
+from ..evaluate.flown import flown_report
 from ..planners import available
-from .common import autopilot_report, describe_footprint, flown, format_figures
+from .common import autopilot_report, describe_footprint, format_figures
 
 
 def add_parser(commands) -> None:
@@ -68,8 +69,8 @@ def run(args: argparse.Namespace) -> int:
             plaza.append(feature)
     write_text(out / "plaza.geojson", json.dumps({"type": "FeatureCollection", "features": plaza}) + "\n")
     files += ["court.geojson", "hectare.geojson", "plaza.geojson"]
-    report = flown(result, options, 1.0)
-    table = format_figures(figures, report[0].flight_time_s)
+    report = flown_report(result, options, 1.0)
+    table = format_figures(figures, report.figures.flight_time_s)
     summary = (
         f"# sprayplan demo: {field.name}\n\n"
         f"- field: {demo.COURT_LENGTH_M:g} m x {demo.COURT_WIDTH_M:g} m centred on "

@@ -15,7 +15,6 @@ from .common import (
     add_mission_options,
     autopilot_report,
     describe_footprint,
-    flown,
     footprint_keywords,
     format_figures,
     latlon,
@@ -178,6 +177,7 @@ def format_sorties(result) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..evaluate.flown import flown_report
     from ..io import read_field
     from ..io.export import check_outputs, write_outputs
 
@@ -206,8 +206,8 @@ def run(args: argparse.Namespace) -> int:
         print(describe_footprint(result))
     for note in result.notes:
         print(f"note: {note}")
-    report = None if result.hover else flown(result, options, args.spray_speed_min)
-    print(format_figures(figures, None if report is None else report[0].flight_time_s))
+    report = None if result.hover else flown_report(result, options, args.spray_speed_min)
+    print(format_figures(figures, None if report is None else report.figures.flight_time_s))
     if result.sorties:
         print(format_sorties(result))
     if report is not None:

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-from ..errors import InputError
 
 
 def add_parser(commands) -> None:
@@ -24,21 +21,9 @@ def add_parser(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io.qgcplan import read_missions
-    from ..io.waypoints import read_items
-    from ..vehicle.mavlink import mavlink
+    from ..io.mission_files import read_upload
     from ..vehicle.upload import Link, upload
 
-    path = Path(args.mission)
-    suffix = path.suffix.lower()
-    if suffix == ".plan":
-        missions = read_missions(path)
-    elif suffix in (".waypoints", ".fence"):
-        items = read_items(path)
-        fence = suffix == ".fence" or all(5000 <= i.command < 5100 for i in items)
-        missions = [(mavlink.MAV_MISSION_TYPE_FENCE if fence else mavlink.MAV_MISSION_TYPE_MISSION, items)]
-    else:
-        raise InputError(f"{path}: upload takes a .waypoints, .fence or .plan file")
     link = Link(timeout=args.timeout, retries=args.retries, heartbeat_timeout=args.wait)
-    upload(args.connect, missions, link, progress=print)
+    upload(args.connect, read_upload(args.mission), link, progress=print)
     return 0

@@ -19,6 +19,7 @@ from ..geometry.coverage import as_line, excursion_of, robust
 from ..geometry.footprint import erode, reachable
 from ..vehicle.autopilot import AutopilotModel, FlownPath, fly
 from ..vehicle.flight import Vehicle
+from ..vehicle.mission import MissionOptions, mission_holds
 
 
 @dataclass(frozen=True)
@@ -102,3 +103,24 @@ def recommend_spray_speed_min(
         if figures.coverage_reachable >= best.coverage_reachable - tolerance:
             return candidate, figures
     return 0.0, best
+
+
+@dataclass(frozen=True)
+class FlownReport:
+    """What the ArduCopter model says of a mission as written: its flight judged, the holds
+    (s per waypoint), the advised ``SPRAY_SPEED_MIN`` (m/s) and the flight with it."""
+
+    figures: FlownFigures
+    holds: np.ndarray
+    advice: float
+    advised: FlownFigures
+
+
+def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) -> FlownReport:
+    """The ArduCopter model's flight of ``plan``'s mission as ``options`` write it (its
+    holds) with the pump stopping below ``spray_speed_min`` (m/s), and the advice."""
+    holds = mission_holds(plan, options)
+    model = AutopilotModel(spray_speed_min=spray_speed_min)
+    flight = fly(plan, model=model, holds=holds)  # one flight: the advice only re-runs the pump
+    advice, advised = recommend_spray_speed_min(plan, model=model, holds=holds, flown=flight)
+    return FlownReport(judged(plan, flight), holds, advice, advised)

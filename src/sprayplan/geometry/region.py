@@ -183,8 +183,8 @@ def erode(polygon: BaseGeometry, radius: float) -> BaseGeometry:
     spurious inverted sliver for a rhombus eroded just past its inradius. For a convex
     polygon the exact offset (:func:`convex_offset`) decides: nothing when it is empty,
     GEOS's result when that is valid and within 1 % of the exact area (so plans agree with
-    a plain ``buffer(-r)`` check; it is never larger than the exact erosion), the exact
-    polygon otherwise. Other polygons get GEOS's result made conservative
+    a plain ``buffer(-r)`` check) and inside the exact polygon, the exact polygon
+    otherwise: never larger than the exact erosion. Other polygons get GEOS's result made conservative
     (:func:`_deep_enough`).
     """
     if polygon.is_empty:
@@ -196,10 +196,25 @@ def erode(polygon: BaseGeometry, radius: float) -> BaseGeometry:
         exact = convex_offset(np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1], radius)
         if len(exact) < 3:
             return Polygon()
-        if isinstance(eroded, Polygon) and eroded.is_valid and eroded.area >= 0.99 * signed_area(exact):
+        exact_polygon = Polygon(exact)
+        if (
+            isinstance(eroded, Polygon)
+            and eroded.is_valid
+            and eroded.area >= 0.99 * signed_area(exact)
+            and _inside(np.asarray(eroded.exterior.coords), exact_polygon)
+        ):
             return eroded
-        return Polygon(exact)
+        return exact_polygon
     return _deep_enough(polygon, radius)
+
+
+def _inside(points: np.ndarray, polygon: Polygon) -> bool:
+    """Whether every point lies in ``polygon`` grown by 1e-9 of its size: GEOS's offset
+    can poke a sliver past the exact one."""
+    minx, miny, maxx, maxy = polygon.bounds
+    grown = shapely.buffer(polygon, 1e-9 * max(maxx - minx, maxy - miny, 1.0), join_style="mitre")
+    shapely.prepare(grown)
+    return bool(shapely.intersects_xy(grown, points[:, 0], points[:, 1]).all())
 
 
 def reachable(polygon: BaseGeometry, radius: float) -> BaseGeometry:

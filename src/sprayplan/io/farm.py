@@ -61,6 +61,12 @@ def _buffered(ring: np.ndarray, width: float, origin: GeodeticPoint) -> np.ndarr
 def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
     """The plannable field: the outline's holes and no-spray zones with the zones added as
     their kind says, each widened by its kind's buffer (metres)."""
+    return field_from_shape(complete_shape(farm, buffers))
+
+
+def complete_shape(farm: FarmField, buffers: dict[str, float] | None = None) -> FieldShape:
+    """The farm field's outline with its zones made holes and no-spray zones as their kind
+    says, each widened by its kind's buffer (metres), in degrees (see :func:`to_field`)."""
     buffers = buffers or {}
     shape = farm.shape
     origin = (
@@ -81,7 +87,7 @@ def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
                 no_spray.append(grown)
         elif ZONE_EFFECTS[zone.kind] == "no-spray" and on_field:
             no_spray.append(zone.ring)
-    complete = FieldShape(
+    return FieldShape(
         shape.exterior,
         tuple(holes),
         shape.name,
@@ -90,7 +96,6 @@ def to_field(farm: FarmField, buffers: dict[str, float] | None = None) -> Field:
         parts=shape.parts,
         origin=(origin.lat, origin.lon),
     )
-    return field_from_shape(complete)
 
 
 def read_farm(
