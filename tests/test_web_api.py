@@ -318,6 +318,19 @@ def test_drops_fit_recovers_the_sprinkler(client):
     assert planned.status_code == 200 and planned.json()["radius_m"] == pytest.approx(fit["radius_m"])
 
 
+def test_drops_that_cannot_be_fitted_are_refused(client):
+    few = client.post("/api/fit?name=drops.csv", content=b"x,y,z\n0,0,1\n1,0,0.5\n", headers=BYTES).json()
+    assert few == {
+        "error": "2 drop(s) cannot determine 3 parameters; measure at least 3 drops (hundreds give useful "
+        "error bars)",
+        "where": "file",
+    }
+    altitude = client.post("/api/fit?name=drops.csv&altitude=high", content=b"x,y,z\n", headers=BYTES).json()
+    assert altitude == {"error": "altitude must be a number of metres, got 'high'", "where": "settings"}
+    suffix = client.post("/api/fit?name=drops.txt", content=b"x,y,z\n", headers=BYTES).json()
+    assert suffix["where"] == "file" and "unknown drops file type '.txt'" in suffix["error"]
+
+
 # --- files out and upload ------------------------------------------------------------------
 
 

@@ -38,13 +38,13 @@ class FlownFigures:
     max_corner_cut_m: float | None = None
 
 
-def judge_track(plan: Plan, track: Track) -> FlownFigures:
+def judge_track(plan: Plan, track: Track, same_path: FlownFigures | None = None) -> FlownFigures:
     """The figures of ``track``, a flight of ``plan`` (in its field's frame); its sampled
     path is measured as the polyline within :data:`~sprayplan.core.track.TOLERANCE_M` of the
     samples (the wet ground as in :meth:`~sprayplan.core.track.Track.wet`, the excursions to
-    within that)."""
+    within that). ``same_path``: the figures of a flight along the very same positions (the
+    same flight with the pump run otherwise), whose excursions are this one's."""
     wet = track.wet(plan.footprint, plan.altitude)
-    path = shapely.simplify(as_line(track.points), TOLERANCE_M, preserve_topology=False)
     target = plan.field.target
     reach = reachable(target, plan.footprint)
     covered = robust(shapely.intersection, wet, target).area
@@ -54,9 +54,23 @@ def judge_track(plan: Plan, track: Track) -> FlownFigures:
         coverage_field=covered / target.area,
         coverage_reachable=covered_reach / reach.area if reach.area > 0 else 1.0,
         off_target_area_m2=float(robust(shapely.difference, wet, target).area),
-        excursion_outside_field_m=excursion_of(path, plan.field.polygon),
-        excursion_outside_eroded_m=excursion_of(path, erode(plan.field.polygon, plan.footprint)),
+        **(_excursions(plan, track) if same_path is None else _excursions_of(same_path)),
     )
+
+
+def _excursions(plan: Plan, track: Track) -> dict[str, float]:
+    path = shapely.simplify(as_line(track.points), TOLERANCE_M, preserve_topology=False)
+    return {
+        "excursion_outside_field_m": excursion_of(path, plan.field.polygon),
+        "excursion_outside_eroded_m": excursion_of(path, erode(plan.field.polygon, plan.footprint)),
+    }
+
+
+def _excursions_of(figures: FlownFigures) -> dict[str, float]:
+    return {
+        "excursion_outside_field_m": figures.excursion_outside_field_m,
+        "excursion_outside_eroded_m": figures.excursion_outside_eroded_m,
+    }
 
 
 def flown_figures(
@@ -70,14 +84,15 @@ def flown_figures(
     return judged(plan, fly(plan, vehicle, model, holds))
 
 
-def judged(plan: Plan, flown: FlownPath) -> FlownFigures:
-    """The figures of the autopilot model's flight ``flown`` of ``plan``."""
+def judged(plan: Plan, flown: FlownPath, same_path: FlownFigures | None = None) -> FlownFigures:
+    """The figures of the autopilot model's flight ``flown`` of ``plan`` (``same_path`` as
+    in :func:`judge_track`)."""
     ds = np.hypot(*np.diff(flown.points, axis=0).T)
     sprayed = flown.pumping[:-1] & flown.pumping[1:]
     lost = flown.commanded[:-1] & ~sprayed
     starts = np.flatnonzero(lost & ~np.concatenate([[False], lost[:-1]]))
     return replace(
-        judge_track(plan, flown.track),
+        judge_track(plan, flown.track, same_path),
         pump_paused_m=float(ds[lost].sum()),
         pauses=int(len(starts)),
         max_corner_cut_m=flown.corner_cut,
@@ -99,7 +114,7 @@ def recommend_spray_speed_min(
     flown = fly(plan, vehicle, model, holds) if flown is None else flown
     best = judged(plan, flown.with_pump(replace(model, spray_speed_min=0.0)))
     for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)))
+        figures = judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)), best)
         if figures.coverage_reachable >= best.coverage_reachable - tolerance:
             return candidate, figures
     return 0.0, best
@@ -123,4 +138,4 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     model = AutopilotModel(spray_speed_min=spray_speed_min)
     flight = fly(plan, model=model, holds=holds)  # one flight: the advice only re-runs the pump
     advice, advised = recommend_spray_speed_min(plan, model=model, holds=holds, flown=flight)
-    return FlownReport(judged(plan, flight), holds, advice, advised)
+    return FlownReport(judged(plan, flight, advised), holds, advice, advised)

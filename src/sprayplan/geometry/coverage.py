@@ -187,7 +187,8 @@ def excursion_of(path: BaseGeometry, region: BaseGeometry) -> float:
         return math.inf
     samples = _samples(path, region)
     shapely.prepare(region)
-    outside = samples[~shapely.covers(region, shapely.points(samples))]
+    # a point intersects a polygon where the polygon covers it; no point geometries to build
+    outside = samples[~shapely.intersects_xy(region, samples[:, 0], samples[:, 1])]
     return float(shapely.distance(shapely.points(outside), region).max()) if len(outside) else 0.0
 
 
