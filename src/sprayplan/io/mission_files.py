@@ -7,8 +7,6 @@ from pathlib import Path
 from ..errors import InputError
 from ..vehicle.mavlink import mavlink
 
-UPLOAD_SUFFIXES = (".waypoints", ".fence", ".plan")
-
 
 def read_upload(path: str | Path) -> list[tuple[int, list]]:
     """``[(MAV_MISSION_TYPE, items), ...]`` of a ``.plan`` (mission, fence and rally), a

@@ -63,6 +63,7 @@ from ..evaluate.flown import flown_report
 from ..geometry.geodesy import check_latlon
 from ..io.shape import FieldShape, checked_latlon, field_from_shape, number_pair, short
 from ..planners import available
+from ..vehicle.mavlink import mavlink
 from ..vehicle.mission import MissionOptions
 from . import layers
 
@@ -86,6 +87,11 @@ CONNECTION = re.compile(
 """Connection strings to a vehicle: a network address, a serial device or port (never a
 file, which pymavlink would otherwise read or write)."""
 
+KINDS = {
+    mavlink.MAV_MISSION_TYPE_MISSION: "mission items",
+    mavlink.MAV_MISSION_TYPE_FENCE: "fence items",
+    mavlink.MAV_MISSION_TYPE_RALLY: "rally points",
+}
 log = logging.getLogger("sprayplan.web")
 
 
@@ -460,7 +466,7 @@ async def upload(request: Request) -> Response:
 
         try:
             upload_missions(address.strip(), missions, Link(), progress=lambda line: say({"progress": line}))
-            counts = ", ".join(f"{len(items)} {_KINDS.get(kind, 'items')}" for kind, items in missions)
+            counts = ", ".join(f"{len(items)} {KINDS.get(kind, 'items')}" for kind, items in missions)
             say({"done": f"uploaded and read back: {counts}"})
         except SprayplanError as exc:
             say({"error": str(exc), "where": "upload"})
@@ -478,9 +484,6 @@ async def upload(request: Request) -> Response:
         await task
 
     return StreamingResponse(stream(), media_type="application/x-ndjson")
-
-
-_KINDS = {0: "mission items", 1: "fence items", 2: "rally points"}
 
 
 # --- the app -----------------------------------------------------------------------------
