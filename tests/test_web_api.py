@@ -10,6 +10,8 @@ import re
 import socket
 import subprocess
 import sys
+import urllib.error
+import urllib.request
 import zipfile
 from pathlib import Path
 
@@ -419,11 +421,31 @@ def test_serve_refuses_a_port_in_use_and_warns_off_loopback(tmp_path):
         text=True,
     )
     try:
-        assert "http://127.0.0.1:" in wide.stdout.readline()
+        address = re.search(r"http://\S+", wide.stdout.readline()).group(0)
+        assert address.startswith("http://127.0.0.1:") and "/?token=" in address
+        base, token = address.split("?token=")
+        with pytest.raises(urllib.error.HTTPError) as refused:  # no token, no answer
+            urllib.request.urlopen(base + "api/config", timeout=30)
+        assert refused.value.code == 403 and "token it printed" in refused.value.read().decode()
+        asked = urllib.request.Request(base + "api/config", headers={"X-Sprayplan-Token": token})
+        with urllib.request.urlopen(asked, timeout=30) as answer:
+            assert "spray" in json.loads(answer.read())["methods"]
+        with urllib.request.urlopen(base, timeout=30) as page:  # the page itself holds no secret
+            assert page.status == 200
     finally:
         wide.terminate()
         _, err = wide.communicate(timeout=30)
-    assert "WARNING: listening on 0.0.0.0" in err
+    assert "WARNING: listening on 0.0.0.0" in err and "token" in err
+
+
+def test_a_token_guards_every_api_request_but_not_the_page():
+    guarded = TestClient(create_app(settings_reader(), token="s3cret"), base_url="http://127.0.0.1")
+    assert guarded.get("/").status_code == 200 and guarded.get("/static/app.js").status_code == 200
+    assert guarded.get("/api/config").status_code == 403
+    assert guarded.get("/api/config", headers={"X-Sprayplan-Token": "wrong"}).status_code == 403
+    planned = guarded.post("/api/plan", json=plan_request(), headers={"X-Sprayplan-Token": "s3cret"})
+    assert planned.status_code == 200
+    assert guarded.post("/api/plan", json=plan_request()).json()["where"] == "request"
 
 
 def test_static_files_are_part_of_the_package():

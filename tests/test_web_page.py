@@ -67,6 +67,16 @@ def server():
 
 @pytest.fixture
 def browser(server, tmp_path):
+    driver = start_browser(tmp_path, server)
+    wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "true")
+    yield driver
+    errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE" and "/api/" not in e["message"]]
+    driver.quit()
+    assert not errors, errors  # no script error on the page (refused requests are the API's own)
+
+
+def start_browser(tmp_path, address: str):
+    """Headless Chromium on ``address``, downloading into ``tmp_path / "downloads"``."""
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
     for flag in (
@@ -83,19 +93,15 @@ def browser(server, tmp_path):
     ):
         options.add_argument(flag)
     downloads = tmp_path / "downloads"
-    downloads.mkdir()
+    downloads.mkdir(parents=True)
     options.add_experimental_option("prefs", {"download.default_directory": str(downloads)})
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
     driver.execute_cdp_cmd(
         "Browser.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(downloads)}
     )
     driver.downloads = downloads
-    driver.get(server)
-    wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "true")
-    yield driver
-    errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE" and "/api/" not in e["message"]]
-    driver.quit()
-    assert not errors, errors  # no script error on the page (refused requests are the API's own)
+    driver.get(address)
+    return driver
 
 
 def wait(driver, condition, timeout=WAIT_S):
@@ -303,6 +309,43 @@ def test_drop_a_kml_download_its_waypoints_and_see_an_error_in_the_page(browser)
     browser.execute_script(DROP, "notes.txt", "hello", browser.find_element(By.ID, "map"))
     error = wait(browser, lambda d: d.find_element(By.ID, "error-file").text)
     assert "notes.txt: unknown field file type '.txt'" in error
+
+
+def test_a_page_served_beyond_this_computer_works_through_its_token(tmp_path):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "sprayplan", "serve", "--port", "0", "--host", "127.0.0.2", "--tiles", ""],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        address = re.search(r"http://\S+", process.stdout.readline()).group(0)
+        assert address.startswith("http://127.0.0.2:") and "?token=" in address
+        driver = start_browser(tmp_path, address)
+        try:
+            lat, lon = 19.4679, -99.1929
+            ring = [
+                (lon, lat),
+                (lon + 0.0004, lat),
+                (lon + 0.0004, lat + 0.0003),
+                (lon, lat + 0.0003),
+                (lon, lat),
+            ]
+            driver.execute_script(DROP, "pad.kml", kml_of(ring), driver.find_element(By.ID, "map"))
+            wait(driver, lambda d: d.find_element(By.ID, "status").text.startswith("planned"))
+            assert figure(driver, "coverage_reachable") >= 0.999
+        finally:
+            driver.quit()
+        driver = start_browser(tmp_path / "bare", address.split("?")[0])  # the address without it
+        try:
+            error = wait(driver, lambda d: d.find_element(By.ID, "error-request").text)
+            assert "token it printed" in error
+        finally:
+            driver.quit()
+    finally:
+        process.terminate()
+        _, err = process.communicate(timeout=30)
+    assert "WARNING: listening on 127.0.0.2" in err and "Traceback" not in err
 
 
 @pytest.mark.sitl

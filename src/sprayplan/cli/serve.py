@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import secrets
 import socket
 import sys
 
@@ -18,8 +19,8 @@ def add_parser(commands) -> None:
     s.add_argument(
         "--host",
         default="127.0.0.1",
-        help="address to listen on (default 127.0.0.1, this computer only; another address lets "
-        "anyone who reaches it plan and upload to your vehicles)",
+        help="address to listen on (default 127.0.0.1, this computer only; on another address the "
+        "page's requests need the token printed with its address)",
     )
     s.add_argument("--open", action="store_true", help="open the page in the default browser")
     s.add_argument(
@@ -121,13 +122,17 @@ def run(args: argparse.Namespace) -> int:
     port = sock.getsockname()[1]
     shown = f"[{args.host}]" if ":" in args.host else args.host
     address = f"http://{'127.0.0.1' if args.host in ('0.0.0.0', '::') else shown}:{port}/"
+    token = None
     if args.host not in LOOPBACK:
+        token = secrets.token_urlsafe(16)
+        address += f"?token={token}"
         print(
             f"WARNING: listening on {args.host}, not this computer alone: anyone who reaches this "
-            "address can plan and upload missions to vehicles this computer can reach",
+            "address and learns its token can plan and upload missions to vehicles this computer "
+            "can reach (the connection is not encrypted)",
             file=sys.stderr,
         )
-    app = create_app(settings_reader(), tiles, _hosts(args.host), int(args.max_body * 2**20))
+    app = create_app(settings_reader(), tiles, _hosts(args.host), int(args.max_body * 2**20), token)
     print(f"sprayplan serve: the map page is at {address} (Ctrl-C stops it)", flush=True)
     if args.open:
         import threading

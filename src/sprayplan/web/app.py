@@ -19,7 +19,8 @@ without their dashes (``{"radius": 2.5, "method": "spray", "allow-hover": true}`
 by the ``read_settings`` the command line gives (so an unknown setting is refused and a bad
 value gets the command line's message).
 
-An error answers ``{"error": message, "where": part}`` where ``part`` names what caused
+A server listening beyond this computer is given a token, which every ``/api/`` request must
+carry (403 otherwise). An error answers ``{"error": message, "where": part}`` where ``part`` names what caused
 it (``file``, ``field``, ``settings``, ``start``, ``refill``, ``upload``, ``request``), with
 status 400 (413 for a body over the limit); no traceback leaves the server. Requests that
 act (every ``POST``) must say their content type (``application/json`` or
@@ -36,6 +37,7 @@ import io
 import json
 import logging
 import re
+import secrets
 import tempfile
 import zipfile
 from collections.abc import Callable, Iterator
@@ -506,6 +508,18 @@ async def failed(request: Request, exc: Exception) -> Response:
 
 
 async def secured(request: Request, call_next):
+    token = request.app.state.token
+    if token and request.url.path.startswith("/api/"):
+        given = request.headers.get("x-sprayplan-token", "")
+        if not secrets.compare_digest(given.encode(), token.encode()):
+            return JSONResponse(
+                {
+                    "error": "this server asks for the token it printed when it started: open the page "
+                    "at the address it printed (…/?token=...)",
+                    "where": "request",
+                },
+                status_code=403,
+            )
     response = await call_next(request)
     response.headers["X-Content-Type-Options"] = "nosniff"
     response.headers["Content-Security-Policy"] = (
@@ -519,10 +533,12 @@ def create_app(
     tiles: str = DEFAULT_TILES,
     hosts: tuple[str, ...] = ("127.0.0.1", "localhost"),
     max_body: int = MAX_BODY_BYTES,
+    token: str | None = None,
 ) -> Starlette:
     """The page's server: settings read by ``read_settings``, base tiles from ``tiles``
     (``{z}/{x}/{y}`` URL; empty for the grid alone), answering only as ``hosts``, request
-    bodies up to ``max_body`` bytes."""
+    bodies up to ``max_body`` bytes; with a ``token``, API requests must carry it (header
+    ``X-Sprayplan-Token``; the page takes it from its address's ``?token=``)."""
     from starlette.middleware.base import BaseHTTPMiddleware
 
     app = Starlette(
@@ -545,5 +561,6 @@ def create_app(
     app.state.read_settings = read_settings
     app.state.tiles = tiles
     app.state.max_body = max_body
+    app.state.token = token
     app.state.planning = asyncio.Lock()
     return app

@@ -34,6 +34,16 @@ const FIGURES = [
   ["missions", "missions", (v) => `${v}`],
 ];
 
+// A server listening beyond this computer prints its address with a token; every request
+// carries it back.
+const TOKEN = new URLSearchParams(window.location.search).get("token");
+
+function api(url, options = {}) {
+  const headers = { ...(options.headers || {}) };
+  if (TOKEN) headers["X-Sprayplan-Token"] = TOKEN;
+  return fetch(url, { ...options, headers });
+}
+
 const $ = (selector) => document.querySelector(selector);
 const $$ = (selector) => Array.from(document.querySelectorAll(selector));
 
@@ -345,7 +355,7 @@ function fitToShapes() {
 async function sendFile(endpoint, file, extra, where = null) {
   const query = new URLSearchParams({ name: file.name });
   for (const [key, value] of Object.entries(extra)) if (value) query.set(key, value);
-  const response = await fetch(`${endpoint}?${query}`, {
+  const response = await api(`${endpoint}?${query}`, {
     method: "POST", headers: { "Content-Type": "application/octet-stream" }, body: file,
   });
   if (response.ok) return response.json();
@@ -426,7 +436,7 @@ async function planNow(flown = true) {
   const began = performance.now();
   let response;
   try {
-    response = await fetch("/api/plan", {
+    response = await api("/api/plan", {
       method: "POST", headers: { "Content-Type": "application/json" },
       body: JSON.stringify({ ...request(), flown }), signal: controller.signal,
     });
@@ -523,7 +533,7 @@ function showPlan(answer) {
 
 async function download(format) {
   clearErrors("download");
-  const response = await fetch(`/api/export/${format}`, {
+  const response = await api(`/api/export/${format}`, {
     method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(request()),
   });
   if (!response.ok) {
@@ -547,7 +557,7 @@ $("#upload").addEventListener("click", async () => {
   log.textContent = "";
   save();
   const body = { ...request(), connect: $("#connect").value.trim(), flight: Number($("#flight").value) };
-  const response = await fetch("/api/upload", {
+  const response = await api("/api/upload", {
     method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body),
   });
   if (!response.ok) {
@@ -577,7 +587,13 @@ $("#upload").addEventListener("click", async () => {
 // --- start ---------------------------------------------------------------------------------
 
 async function start() {
-  const config = await (await fetch("/api/config")).json();
+  const answer = await api("/api/config");
+  if (!answer.ok) {
+    const [where, message] = await errorOf(answer);
+    showError(where, message);
+    return;
+  }
+  const config = await answer.json();
   $("#version").textContent = config.version;
   if (config.tiles) {
     const osm = config.tiles.includes("openstreetmap.org");
