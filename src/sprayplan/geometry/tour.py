@@ -148,6 +148,78 @@ def _moves(n: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     return np.array(firsts, int), np.array(lasts, int), spans
 
 
+def _min_plus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Batched min-plus products ``c[k, v, w] = min_u a[k, v, u] + b[k, u, w]``."""
+    return (a[:, :, :, None] + b[:, None, :, :]).min(axis=2)
+
+
+def _stretch_matrices(step: np.ndarray, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``forward[L, i]`` and ``backward[L, i]``: least costs (variant to variant, ``W x W``)
+    of flying the ``L`` tasks at positions ``i .. i + L - 1`` of order ``o`` forwards, and
+    backwards (from position ``i + L - 1`` down to ``i``), each from the one before; ``L = 1``
+    is no transit (0 on the diagonal)."""
+    n, width = len(o), step.shape[-1]
+    none = np.full((width, width), np.inf)
+    np.fill_diagonal(none, 0.0)
+    forward = np.full((n + 1, n, width, width), np.inf)
+    backward = np.full((n + 1, n, width, width), np.inf)
+    forward[1] = backward[1] = none
+    ahead, back = step[o[:-1], o[1:]], step[o[1:], o[:-1]]  # position p to p + 1, and p + 1 to p
+    for length in range(2, n + 1):
+        count = n - length + 1
+        links = ahead[length - 2 : length - 2 + count]
+        forward[length, :count] = _min_plus(forward[length - 1, :count], links)
+        backward[length, :count] = _min_plus(backward[length - 1, 1 : 1 + count], back[:count])
+    return forward, backward
+
+
+def stretch_move_costs(
+    costs: _Costs, o: np.ndarray, i_of: np.ndarray, j_of: np.ndarray
+) -> tuple[float, np.ndarray]:
+    """The cost of order ``o`` and of every move of :func:`_moves` (``i_of``, ``j_of``; three
+    per stretch ``i..j``: reversed, task ``i`` moved after ``j``, task ``j`` moved before
+    ``i``), each from the least costs of reaching every variant before the stretch and of
+    finishing from every variant after it (Viterbi forwards and backwards) and the stretch's
+    own cost, taken from matrices of every stretch's forward and backward costs built once
+    per order (min-plus products, ``O(n^2 W^3)``)."""
+    first, last, step = costs.first, costs.last, costs.step
+    n, width = first.shape
+    ahead = np.empty((n, width))  # least cost up to and including position p, per variant
+    ahead[0] = first[o[0]]
+    for p in range(1, n):
+        ahead[p] = (ahead[p - 1][:, None] + step[o[p - 1], o[p]]).min(axis=0)
+    behind = np.empty((n, width))  # least cost after position p to the end, per variant
+    behind[-1] = last[o[-1]]
+    for p in range(n - 2, -1, -1):
+        behind[p] = (step[o[p], o[p + 1]] + behind[p + 1][None, :]).min(axis=1)
+    forward, backward = _stretch_matrices(step, o)
+    i, j = i_of[0::3], j_of[0::3]  # one per stretch; its three moves follow one another
+    length = j - i + 1
+    before, after = np.maximum(i - 1, 0), np.minimum(j + 1, n - 1)
+
+    def entering(task: np.ndarray) -> np.ndarray:
+        """Least cost of arriving in each variant of ``task`` at position ``i``."""
+        via = (ahead[before][:, :, None] + step[o[before], task]).min(axis=1)
+        return np.where((i == 0)[:, None], first[task], via)
+
+    def leaving(task: np.ndarray) -> np.ndarray:
+        """Least cost of finishing from each variant of ``task`` at position ``j``."""
+        onward = (step[task, o[after]] + behind[after][:, None, :]).min(axis=2)
+        return np.where((j == n - 1)[:, None], last[task], onward)
+
+    def through(vector: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+        return (vector[:, :, None] + matrix).min(axis=1)
+
+    reversed_ = through(entering(o[j]), backward[length, i])
+    moved_after = through(through(entering(o[i + 1]), forward[length - 1, i + 1]), step[o[j], o[i]])
+    moved_before = through(through(entering(o[j]), step[o[j], o[i]]), forward[length - 1, i])
+    found = np.empty(len(i_of))
+    found[0::3] = (reversed_ + leaving(o[i])).min(axis=1)
+    found[1::3] = (moved_after + leaving(o[i])).min(axis=1)
+    found[2::3] = (moved_before + leaving(o[j - 1])).min(axis=1)
+    return float((ahead[-1] + last[o[-1]]).min()), found
+
+
 def _local_search(costs: _Costs, order: list[int]) -> tuple[list[int], float]:
     """``order`` improved by the best 2-opt or or-opt move at a time until none helps.
     Every move is costed at once: up to :data:`WHOLE_ORDERS_TASKS` tasks as whole orders
@@ -155,12 +227,8 @@ def _local_search(costs: _Costs, order: list[int]) -> tuple[list[int], float]:
     the changed stretch and to finish from each variant after it are kept for the current
     order (Viterbi forwards and backwards), so a move costs only its stretch."""
     first, last, step = costs.first, costs.last, costs.step
-    n, width = first.shape
+    n = first.shape[0]
     i_of, j_of, spans = _moves(n)
-    by_length: dict[int, list[int]] = {}
-    for m, span in enumerate(spans):
-        by_length.setdefault(len(span), []).append(m)
-    groups = [(np.array(ms), np.stack([spans[m] for m in ms])) for ms in by_length.values()]
     whole = np.tile(np.arange(n), (len(spans), 1))  # each move as the positions of its order
     for m, span in enumerate(spans):
         whole[m, i_of[m] : j_of[m] + 1] = span
@@ -174,27 +242,7 @@ def _local_search(costs: _Costs, order: list[int]) -> tuple[list[int], float]:
     def move_costs(o: np.ndarray) -> tuple[float, np.ndarray]:
         if n <= WHOLE_ORDERS_TASKS:  # fewer, larger numpy calls: every candidate order whole
             return float(whole_costs(o[None])[0]), whole_costs(o[whole])
-        ahead = np.empty((n, width))  # least cost up to and including position p, per variant
-        ahead[0] = first[o[0]]
-        for p in range(1, n):
-            ahead[p] = (ahead[p - 1][:, None] + step[o[p - 1], o[p]]).min(axis=0)
-        behind = np.empty((n, width))  # least cost after position p to the end, per variant
-        behind[-1] = last[o[-1]]
-        for p in range(n - 2, -1, -1):
-            behind[p] = (step[o[p], o[p + 1]] + behind[p + 1][None, :]).min(axis=1)
-        found = np.empty(len(spans))
-        for members, positions in groups:
-            i, j, stretch = i_of[members], j_of[members], o[positions]
-            before = np.maximum(i - 1, 0)
-            via = (ahead[before][:, :, None] + step[o[before], stretch[:, 0]]).min(axis=1)
-            total = np.where((i == 0)[:, None], first[stretch[:, 0]], via)
-            for k in range(1, stretch.shape[1]):
-                total = (total[:, :, None] + step[stretch[:, k - 1], stretch[:, k]]).min(axis=1)
-            after = np.minimum(j + 1, n - 1)
-            onward = (step[stretch[:, -1], o[after]] + behind[after][:, None, :]).min(axis=2)
-            tail = np.where((j == n - 1)[:, None], last[stretch[:, -1]], onward)
-            found[members] = (total + tail).min(axis=1)
-        return float((ahead[-1] + last[o[-1]]).min()), found
+        return stretch_move_costs(costs, o, i_of, j_of)
 
     current = np.array(order)
     while True:
