@@ -16,12 +16,23 @@ from shapely.geometry import MultiPoint, Polygon
 import sprayplan.vehicle.mavlink  # noqa: F401  (selects MAVLink 2 before any test imports pymavlink)
 from sprayplan.core.field import MIN_FIELD_AREA_M2
 
-# "ci" runs in the test suite; "thorough" and "deep" (HYPOTHESIS_PROFILE=...) search longer
-for name, examples in (("ci", 40), ("thorough", 400), ("deep", 4000)):
+# "dev" (the default) draws 40 new cases per test on every run; "ci" (.ci/run) the same 40
+# every time, so that CI's verdict is the code's and not the draw's (new cases are the other
+# profiles' job); "thorough" and "deep" (HYPOTHESIS_PROFILE=...) search longer
+for name, examples, fixed in (
+    ("dev", 40, False),
+    ("ci", 40, True),
+    ("thorough", 400, False),
+    ("deep", 4000, False),
+):
     settings.register_profile(
-        name, max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+        name,
+        max_examples=examples,
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow],
+        **({"derandomize": True, "database": None} if fixed else {}),
     )
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 
 @st.composite
