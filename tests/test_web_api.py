@@ -28,6 +28,8 @@ from sprayplan.cli.serve import settings_reader
 from sprayplan.core.sprinkler import Paraboloid, synthetic_drops
 from sprayplan.web.app import create_app
 
+from .webserver import serving
+
 LAT, LON = 19.4675, -99.1933
 M_LAT, M_LON = 1 / 110_800.0, 1 / 104_500.0  # degrees per metre, roughly, at this latitude
 
@@ -414,14 +416,8 @@ def test_serve_refuses_a_port_in_use_and_warns_off_loopback(tmp_path):
         timeout=60,
     )
     assert bad.returncode == 2 and "--tiles must be an http(s) URL" in bad.stderr
-    wide = subprocess.Popen(
-        [sys.executable, "-m", "sprayplan", "serve", "--port", "0", "--host", "0.0.0.0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        address = re.search(r"http://\S+", wide.stdout.readline()).group(0)
+    with serving("--host", "0.0.0.0") as wide:
+        address = wide.address
         assert address.startswith("http://127.0.0.1:") and "/?token=" in address
         base, token = address.split("?token=")
         with pytest.raises(urllib.error.HTTPError) as refused:  # no token, no answer
@@ -432,10 +428,7 @@ def test_serve_refuses_a_port_in_use_and_warns_off_loopback(tmp_path):
             assert "spray" in json.loads(answer.read())["methods"]
         with urllib.request.urlopen(base, timeout=30) as page:  # the page itself holds no secret
             assert page.status == 200
-    finally:
-        wide.terminate()
-        _, err = wide.communicate(timeout=30)
-    assert "WARNING: listening on 0.0.0.0" in err and "token" in err
+    assert "WARNING: listening on 0.0.0.0" in wide.stderr and "token" in wide.stderr
 
 
 def test_a_token_guards_every_api_request_but_not_the_page():

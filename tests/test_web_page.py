@@ -13,8 +13,6 @@ import json
 import os
 import re
 import shutil
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -27,6 +25,7 @@ from sprayplan.core.sprinkler import Paraboloid, synthetic_drops
 from sprayplan.vehicle.mavlink import mavlink
 
 from . import sitl
+from .webserver import serving
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
@@ -48,21 +47,9 @@ WAIT_S = 60
 
 @pytest.fixture(scope="module")
 def server():
-    process = subprocess.Popen(
-        [sys.executable, "-m", "sprayplan", "serve", "--port", "0", "--tiles", ""],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    line = process.stdout.readline()
-    match = re.search(r"http://\S+/", line)
-    if match is None:
-        process.kill()
-        pytest.fail(f"sprayplan serve did not start: {line}{process.stderr.read()}")
-    yield match.group(0)
-    process.terminate()
-    _, err = process.communicate(timeout=30)
-    assert "Traceback" not in err, err  # no request made the server fail
+    with serving("--tiles", "") as served:
+        yield served.address
+    assert "Traceback" not in served.stderr, served.stderr  # no request made the server fail
 
 
 @pytest.fixture
@@ -312,14 +299,8 @@ def test_drop_a_kml_download_its_waypoints_and_see_an_error_in_the_page(browser)
 
 
 def test_a_page_served_beyond_this_computer_works_through_its_token(tmp_path):
-    process = subprocess.Popen(
-        [sys.executable, "-m", "sprayplan", "serve", "--port", "0", "--host", "127.0.0.2", "--tiles", ""],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        address = re.search(r"http://\S+", process.stdout.readline()).group(0)
+    with serving("--host", "127.0.0.2", "--tiles", "") as served:
+        address = served.address
         assert address.startswith("http://127.0.0.2:") and "?token=" in address
         driver = start_browser(tmp_path, address)
         try:
@@ -342,10 +323,7 @@ def test_a_page_served_beyond_this_computer_works_through_its_token(tmp_path):
             assert "token it printed" in error
         finally:
             driver.quit()
-    finally:
-        process.terminate()
-        _, err = process.communicate(timeout=30)
-    assert "WARNING: listening on 127.0.0.2" in err and "Traceback" not in err
+    assert "WARNING: listening on 127.0.0.2" in served.stderr and "Traceback" not in served.stderr
 
 
 @pytest.mark.sitl

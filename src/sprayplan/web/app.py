@@ -298,29 +298,38 @@ def _suffix(name: str, known: tuple[str, ...] | set[str], what: str) -> str:
     return suffix
 
 
+@contextmanager
+def received(name: str, data: bytes, filename: str) -> Iterator[Path]:
+    """A file the page sent (``name`` as the user's, ``data`` its bytes) at ``filename`` in
+    a fresh temporary folder, removed after; a reader's refusal inside names the file as the
+    user knows it."""
+    with tempfile.TemporaryDirectory(prefix="sprayplan-") as folder:
+        path = Path(folder) / filename
+        path.write_bytes(data)
+        try:
+            yield path
+        except SprayplanError as exc:
+            raise RequestError(str(exc).replace(str(path), name), "file") from None
+
+
 def _read_fields(name: str, data: bytes, layer: str | None, crs: str | None) -> list[dict]:
     from ..io import READERS, read_field_shape
     from ..io.farm import FARM_ONLY_SUFFIXES, GIS_SUFFIXES, complete_shape, read_farm
 
     suffix = _suffix(name, {*READERS, *FARM_ONLY_SUFFIXES}, "field file")
-    with tempfile.TemporaryDirectory(prefix="sprayplan-") as folder:
-        path = Path(folder) / f"upload{suffix}"
-        path.write_bytes(data)
-        try:
-            if suffix in FARM_ONLY_SUFFIXES:
-                shapes = [complete_shape(f) for f in read_farm(path, layer=layer, crs=crs)]
-            else:  # as sprayplan plan reads it, with its messages; GeoJSON of many fields aside
+    with received(name, data, f"upload{suffix}") as path:
+        if suffix in FARM_ONLY_SUFFIXES:
+            shapes = [complete_shape(f) for f in read_farm(path, layer=layer, crs=crs)]
+        else:  # as sprayplan plan reads it, with its messages; GeoJSON of many fields aside
+            try:
+                shapes = [read_field_shape(path)]
+            except SprayplanError as first:
+                if suffix not in GIS_SUFFIXES:
+                    raise
                 try:
-                    shapes = [read_field_shape(path)]
-                except SprayplanError as first:
-                    if suffix not in GIS_SUFFIXES:
-                        raise
-                    try:
-                        shapes = [complete_shape(f) for f in read_farm(path, layer=layer, crs=crs)]
-                    except SprayplanError:
-                        raise first from None
-        except SprayplanError as exc:
-            raise RequestError(str(exc).replace(str(path), name), "file") from None
+                    shapes = [complete_shape(f) for f in read_farm(path, layer=layer, crs=crs)]
+                except SprayplanError:
+                    raise first from None
     fields = []
     for shape in shapes:
         rings = [shape.exterior, *shape.parts]
@@ -351,13 +360,8 @@ def _fit(name: str, data: bytes, altitude: float | None) -> dict:
     from ..io.drops import read_drops
 
     _suffix(name, (".csv",), "drops file")
-    with tempfile.TemporaryDirectory(prefix="sprayplan-") as folder:
-        path = Path(folder) / "drops.csv"
-        path.write_bytes(data)
-        try:
-            fit = fit_paraboloid(read_drops(path), altitude=altitude)
-        except SprayplanError as exc:
-            raise RequestError(str(exc).replace(str(path), name), "file") from None
+    with received(name, data, "drops.csv") as path:
+        fit = fit_paraboloid(read_drops(path), altitude=altitude)
     return {
         "a": fit.a,
         "b": fit.b,

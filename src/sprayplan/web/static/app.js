@@ -44,6 +44,11 @@ function api(url, options = {}) {
   return fetch(url, { ...options, headers });
 }
 
+// A JSON request to the server (``signal``: to abort it for a newer one).
+function postJSON(url, body, signal = undefined) {
+  return api(url, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body), signal });
+}
+
 const $ = (selector) => document.querySelector(selector);
 const $$ = (selector) => Array.from(document.querySelectorAll(selector));
 
@@ -436,10 +441,7 @@ async function planNow(flown = true) {
   const began = performance.now();
   let response;
   try {
-    response = await api("/api/plan", {
-      method: "POST", headers: { "Content-Type": "application/json" },
-      body: JSON.stringify({ ...request(), flown }), signal: controller.signal,
-    });
+    response = await postJSON("/api/plan", { ...request(), flown }, controller.signal);
   } catch (error) {
     if (error.name !== "AbortError") { showError("request", `the server does not answer (${error.message})`); $("#status").textContent = ""; }
     return;
@@ -533,9 +535,7 @@ function showPlan(answer) {
 
 async function download(format) {
   clearErrors("download");
-  const response = await api(`/api/export/${format}`, {
-    method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(request()),
-  });
+  const response = await postJSON(`/api/export/${format}`, request());
   if (!response.ok) {
     const [, message] = await errorOf(response);
     showError("download", message);
@@ -557,9 +557,7 @@ $("#upload").addEventListener("click", async () => {
   log.textContent = "";
   save();
   const body = { ...request(), connect: $("#connect").value.trim(), flight: Number($("#flight").value) };
-  const response = await api("/api/upload", {
-    method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body),
-  });
+  const response = await postJSON("/api/upload", body);
   if (!response.ok) {
     const [where, message] = await errorOf(response);
     showError(where === "upload" ? "upload" : where, message);
