@@ -26,9 +26,10 @@ import statistics
 import time
 
 import numpy as np
-from nonconvex_speed import RADIUS_M, fields, plan
+from nonconvex_speed import RADIUS_M, fields
 from shapely.geometry import Polygon
 
+import sprayplan
 from sprayplan.evaluate import evaluate
 from sprayplan.evaluate.figures import evaluate_path
 
@@ -88,7 +89,8 @@ def main() -> None:
         times = []
         for _ in range(CALLS):
             t = time.perf_counter()
-            ours = plan(polygon, zones)
+            # at Fields2Cover's swath width 2r: the same lines apart, not the effective swath
+            ours = sprayplan.plan(polygon, radius=RADIUS_M, no_spray=list(zones), spacing=2.0 * RADIUS_M)
             times.append(1e3 * (time.perf_counter() - t))
         theirs_times = []
         for _ in range(CALLS):

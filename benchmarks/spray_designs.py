@@ -1,6 +1,7 @@
 """Measure the spray planner's designs against the paper's method on the paper's random
-polygons, with a lower bound on any complete plan's length; then the elliptical-footprint
-gain and the cost of corner finishing.
+polygons, with a lower bound on any complete plan's length and the dose of each plan
+(sprayplan.evaluate.dose, the uniform footprint); then the elliptical-footprint gain and
+the cost of corner finishing.
 
     python benchmarks/spray_designs.py --radius 5
     python benchmarks/spray_designs.py --radius 2.5
@@ -47,18 +48,23 @@ def run(cases, **kwargs):
         t0 = time.perf_counter()
         plan = sprayplan.plan(case.polygon, **kwargs)
         ms = 1000 * (time.perf_counter() - t0)
-        rows.append((evaluate(plan), plan, ms))
+        rows.append((evaluate(plan, dose=True), plan, ms, bound(case.polygon, plan.radius)))
     return rows
+
+
+DOSE_ROWS = []
 
 
 def summary(name, rows, paper):
     f = [r[0] for r in rows]
     length = statistics.fmean(x.path_length_m for x in f)
     flight = statistics.fmean(x.flight_time_s for x in f)
+    DOSE_ROWS.append((name, rows))
     cells = [
         name,
         f"{length:.1f}",
         f"{length / paper[0]:.3f}",
+        f"{statistics.fmean(x.path_length_m / r[3] for x, r in zip(f, rows, strict=True)):.3f}",
         f"{flight:.1f}",
         f"{flight / paper[1]:.3f}",
         f"{statistics.fmean(x.coverage_reachable for x in f):.5f}",
@@ -103,15 +109,37 @@ def main() -> None:
         statistics.fmean(x[0].flight_time_s for x in paper_rows),
     )
     print(
-        "| plan | mean length (m) | / paper | mean time (s) | / paper | mean reach. cov. | worst "
-        "| field cov. | worst exc. M' (m) | off-target (m²) | plan ms (median) |"
+        "| plan | mean length (m) | / paper | / bound (mean) | mean time (s) | / paper | mean reach. cov. "
+        "| worst | field cov. | worst exc. M' (m) | off-target (m²) | plan ms (median) |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     summary("paper", paper_rows, paper)
-    summary("spray (ring design, default)", run(cases, radius=r, altitude=h), paper)
+    summary("spray at 2r (the paper's spacing)", run(cases, radius=r, altitude=h, spacing=2 * r), paper)
+    summary("spray (ring design, default: effective swath)", run(cases, radius=r, altitude=h), paper)
+    summary("spray at 1.7r", run(cases, radius=r, altitude=h, spacing=1.7 * r), paper)
     summary("spray, completion=dry-walk", run(cases, radius=r, altitude=h, completion="dry-walk"), paper)
     for method in ("torres", "choset"):
         summary(method, run(cases, radius=r, altitude=h, method=method), paper)
+    print("\ndose of the planned paths (uniform footprint; means over the polygons, CV = sd / mean):")
+    print(
+        "| plan | spacing (m) | CV reachable | CV M' | CV M'' | < 0.5 target | > 1.5 target "
+        "| M' < half its mean | edge band / M' | mean / target | liquid off target (worst) |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, rows in DOSE_ROWS:
+        d = [x[0].dose for x in rows]
+
+        def mean(key, d=d):
+            values = [getattr(x, key) for x in d if math.isfinite(getattr(x, key))]
+            return statistics.fmean(values)
+
+        print(
+            f"| {name} | {mean('spacing_m'):.2f} | {mean('cv_reachable'):.3f} | {mean('cv_eroded'):.3f} "
+            f"| {mean('cv_interior'):.3f} | {100 * mean('under_dosed'):.1f} % "
+            f"| {100 * mean('over_dosed'):.1f} % "
+            f"| {100 * mean('eroded_below_half_mean'):.1f} % | {mean('edge_band_relative'):.3f} "
+            f"| {mean('mean_relative'):.3f} | {100 * max(x.off_target_liquid for x in d):.1f} % |"
+        )
     bounds = [bound(c.polygon, r) for c in cases]
     print(
         f"\nlower bound on a complete plan: mean {statistics.fmean(bounds):.1f} m = "
@@ -122,12 +150,12 @@ def main() -> None:
     sprinkler = sprayplan.Paraboloid(0.5 * b, b)
     ellipse = run(cases, sprinkler=sprinkler, altitude=h)
     circle = run(cases, radius=r, altitude=h)
-    lines_c = statistics.fmean(p.details["lines"] or 0 for _, p, _ in circle)
-    lines_e = statistics.fmean(p.details["lines"] or 0 for _, p, _ in ellipse)
-    time_c = statistics.fmean(f.flight_time_s for f, _, _ in circle)
-    time_e = statistics.fmean(f.flight_time_s for f, _, _ in ellipse)
-    len_c = statistics.fmean(f.path_length_m for f, _, _ in circle)
-    len_e = statistics.fmean(f.path_length_m for f, _, _ in ellipse)
+    lines_c = statistics.fmean(p.details["lines"] or 0 for _, p, _, _ in circle)
+    lines_e = statistics.fmean(p.details["lines"] or 0 for _, p, _, _ in ellipse)
+    time_c = statistics.fmean(f.flight_time_s for f, _, _, _ in circle)
+    time_e = statistics.fmean(f.flight_time_s for f, _, _, _ in ellipse)
+    len_c = statistics.fmean(f.path_length_m for f, _, _, _ in circle)
+    len_e = statistics.fmean(f.path_length_m for f, _, _, _ in ellipse)
     print(
         f"elliptical sprinkler A/B = 0.5 (semi-axes {r * math.sqrt(2):.2f} x {r:g} m) against its "
         f"inscribed circle (r = {r:g} m), spray planner:"
@@ -140,8 +168,8 @@ def main() -> None:
     ):
         print(
             f"| {name} | {lines:.2f} | {length:.1f} | {flight:.1f} | "
-            f"{min(f.coverage_reachable for f, _, _ in rows):.5f} | "
-            f"{max(f.excursion_outside_eroded_m for f, _, _ in rows):.1e} |"
+            f"{min(f.coverage_reachable for f, _, _, _ in rows):.5f} | "
+            f"{max(f.excursion_outside_eroded_m for f, _, _, _ in rows):.1e} |"
         )
     fewer, faster = 100 * (1 - lines_e / lines_c), 100 * (1 - time_e / time_c)
     print(f"gain: {fewer:.0f} % fewer lines, {faster:.0f} % less time\n")
@@ -157,8 +185,20 @@ def main() -> None:
     ):
         rows = run(triangles, radius=r, altitude=h, **kwargs)
         print(
-            f"| {name} | {statistics.fmean(f.coverage_field for f, _, _ in rows):.4f} | "
-            f"{statistics.fmean(f.flight_time_s for f, _, _ in rows):.1f} |"
+            f"| {name} | {statistics.fmean(f.coverage_field for f, _, _, _ in rows):.4f} | "
+            f"{statistics.fmean(f.flight_time_s for f, _, _, _ in rows):.1f} |"
+        )
+
+    print(f"\none straight field, 100 m x 60 m at r = {r:g} m: dose CV over M'' by line spacing")
+    print("| spacing | lines (m apart) | CV M'' | CV M' | length (m) |")
+    print("|---|---:|---:|---:|---:|")
+    rectangle = Polygon([(0, 0), (100, 0), (100, 60), (0, 60)])
+    for name, spacing in (("2r", 2 * r), ("default (effective swath)", None), ("1.7r", 1.7 * r)):
+        plan = sprayplan.plan(rectangle, radius=r, altitude=h, spacing=spacing)
+        f = evaluate(plan, dose=True)
+        print(
+            f"| {name} | {plan.spacing:.3f} | {f.dose.cv_interior:.3f} | {f.dose.cv_eroded:.3f} "
+            f"| {f.path_length_m:.1f} |"
         )
 
     args.out.mkdir(parents=True, exist_ok=True)

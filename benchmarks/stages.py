@@ -36,14 +36,16 @@ RADIUS_M = 5.0
 def stages(ring: np.ndarray) -> list[tuple[str, object]]:
     field = Field.from_local(ring)
     m1 = field.eroded_ring(RADIUS_M)
-    regions = spray_planner._regions(field, RADIUS_M)
+    regions = spray_planner._regions(field, RADIUS_M, 2.0 * RADIUS_M)
     angles = spray_planner._unique_angles(
         spray_planner._edge_angles(regions.m1) + spray_planner._edge_angles(regions.m2)
     )
-    chosen = spray_planner.promising_directions(regions.m2, len(regions.m1), angles, RADIUS_M, Vehicle())
+    chosen = spray_planner.promising_directions(
+        regions.m2, len(regions.m1), angles, 2.0 * RADIUS_M, Vehicle()
+    )
     plane = spray_planner._plane(GroundFootprint.circle(RADIUS_M), 0.0)
     start = m1[0]
-    batch = timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0)
+    batch = timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0, 2.0 * RADIUS_M)
     return [
         ("whole call, paper", lambda: sprayplan.plan(ring, radius=RADIUS_M, method="paper")),
         ("whole call, spray", lambda: sprayplan.plan(ring, radius=RADIUS_M, method="spray")),
@@ -52,7 +54,7 @@ def stages(ring: np.ndarray) -> list[tuple[str, object]]:
         ("paper's direction search (frontier_sweeps)", lambda: frontier_sweeps(m1, RADIUS_M)),
         (
             f"spray: 16 routes x {len(chosen)} directions ({len(batch.points)} points) laid out and timed",
-            lambda: timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0),
+            lambda: timed_ring_routes(regions, chosen, start, start, plane, Vehicle(), 5.0, 2.0 * RADIUS_M),
         ),
         (
             "spray: the paper's shortest route as length bound",

@@ -233,3 +233,76 @@ def test_spray_options_reach_the_planner(tmp_path, court, capsys):
 def test_spray_options_are_refused_for_other_methods(court, capsys):
     code, _, err = run(capsys, "plan", court, "--radius", "2", "--method", "paper", "--completion", "ring")
     assert code == 2 and "belong to method 'spray'" in err
+
+
+def test_plan_prints_and_writes_the_dose(tmp_path, court, capsys):
+    out, dose_png = tmp_path / "plan.geojson", tmp_path / "dose.png"
+    code, text, err = run(capsys, "plan", court, "--radius", "2", "-o", out, "--dose-png", dose_png)
+    assert code == 0, err
+    assert "dose CV, interior M''" in text and "ArduCopter model" in text and "liquid off target" in text
+    figures = next(f for f in json.loads(out.read_text())["features"] if "figures" in f["properties"])
+    dose = figures["properties"]["figures"]["dose"]
+    assert dose["off_target_liquid"] <= 1e-9 and 0.0 < dose["cv_eroded"] < 1.0
+    assert dose["spacing_m"] == pytest.approx(2 * 2.0 * 0.9815, rel=1e-3)  # the uniform disc's swath
+    assert dose_png.stat().st_size > 1000
+
+
+def test_plan_takes_a_spacing_and_refuses_a_wider_one(tmp_path, court, capsys):
+    code, text, err = run(capsys, "plan", court, "--radius", "2", "--spacing", "3")
+    assert code == 0, err and "line spacing 3.000 m" in text
+    code, _, err = run(capsys, "plan", court, "--radius", "2", "--spacing", "5", "-o", tmp_path / "x.geojson")
+    assert code == 2 and "wider than the footprint" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.geojson").exists()
+
+
+def test_a_hover_plans_dose_map_is_refused_before_anything_is_written(tmp_path, capsys):
+    path = tmp_path / "small.geojson"
+    path.write_text(json.dumps(field_to_geojson(court_latlon()[:, :] * 1.0)))
+    out = tmp_path / "hover.geojson"
+    code, _, err = run(
+        capsys, "plan", path, "--radius", "9", "--allow-hover", "-o", out, "--dose-png", tmp_path / "d.png"
+    )
+    assert code == 2 and "no dose map" in err
+    assert not out.exists() and not (tmp_path / "d.png").exists()
+
+
+def _pattern_file(tmp_path, rows: str):
+    path = tmp_path / "pattern.csv"
+    path.write_text("offset_m,deposit\n" + rows)
+    return path
+
+
+def test_pattern_fit_and_swath(tmp_path, capsys):
+    offsets = np.arange(-4.0, 4.01, 0.25)
+    deposit = 50.0 * np.clip(1.0 - (offsets / 3.0) ** 2, 0.0, None)
+    path = _pattern_file(tmp_path, "".join(f"{o},{d}\n" for o, d in zip(offsets, deposit, strict=True)))
+    code, text, err = run(
+        capsys, "pattern", "fit", path, "--png", tmp_path / "p.png", "-o", tmp_path / "f.csv"
+    )
+    assert code == 0, err
+    half = float(text.split("half-width ")[1].split()[0])
+    assert half == pytest.approx(3.0, abs=0.05) and (tmp_path / "p.png").stat().st_size > 1000
+    fitted = np.loadtxt(tmp_path / "f.csv", delimiter=",", skiprows=1)
+    assert np.trapezoid(fitted[:, 1], fitted[:, 0]) == pytest.approx(1.0, rel=1e-3)
+    code, text, err = run(capsys, "pattern", "swath", path, "--png", tmp_path / "cv.png")
+    assert code == 0, err and "effective swath" in text
+    swath = float(text.split("effective swath ")[1].split()[0])
+    assert 3.0 < swath < 6.0 and (tmp_path / "cv.png").stat().st_size > 1000
+    code, text, _ = run(capsys, "pattern", "swath", "--radius", "2.5")
+    assert code == 0 and "effective swath 4.907 m" in text
+
+
+@pytest.mark.parametrize(
+    "rows,extra,message",
+    [
+        ("0,1\n1,2\n", [], "distinct offset"),
+        ("0,1\n1,-2\n2,1\n3,1\n4,1\n", [], "negative deposit"),
+        ("0,1\n1,x\n", [], "not a number"),
+        ("0,1\n1,2\n2,3\n3,2\n4,1\n", ["--radius", "2"], "not both"),
+    ],
+)
+def test_bad_pattern_files_are_refused_in_one_line(tmp_path, capsys, rows, extra, message):
+    path = _pattern_file(tmp_path, rows)
+    action = "swath" if extra else "fit"
+    code, _, err = run(capsys, "pattern", action, path, *extra)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1

@@ -11,7 +11,7 @@ from shapely.geometry import Polygon
 
 from sprayplan.cli import main
 from sprayplan.experiments.generator import is_strictly_convex, paper_polygons, random_convex_polygon
-from sprayplan.experiments.tables import STATISTICS
+from sprayplan.experiments.tables import STATISTICS, finite_mean
 
 
 def test_generated_polygons_are_strictly_convex_with_radii_in_range():
@@ -85,12 +85,27 @@ def test_results_json_reads_back(small_run):
     assert document["meta"]["methods"] == ["paper", "torres", "choset"]
 
 
+def _figure(case: dict, name: str) -> float:
+    """A figure of a results.json case, ``dose.x`` from its dose (NaN where it has none)."""
+    if name == "plan_ms":
+        return case["plan_ms"]
+    if name.startswith("dose."):
+        dose = case["figures"]["dose"]
+        return math.nan if dose is None else dose[name.removeprefix("dose.")]
+    return case["figures"][name]
+
+
 def test_every_table_mean_equals_recomputation_from_results(small_run):
     cases = json.loads((small_run / "results.json").read_text())["cases"]
     with open(small_run / "table.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert [r["n"] for r in rows] == [str(n) for n in range(3, 11)] + ["all"]
-    reducers = {"fmean": statistics.fmean, "max": max, "median": statistics.median}
+    reducers = {
+        "fmean": statistics.fmean,
+        "max": max,
+        "median": statistics.median,
+        "finite_mean": finite_mean,
+    }
     checked = 0
     for row in rows:
         for method in ("paper", "torres", "choset"):
@@ -98,11 +113,11 @@ def test_every_table_mean_equals_recomputation_from_results(small_run):
                 c for c in cases if c["method"] == method and (row["n"] == "all" or str(c["n"]) == row["n"])
             ]
             for stat in STATISTICS:
-                values = [
-                    c["plan_ms"] if stat.figure == "plan_ms" else c["figures"][stat.figure] for c in chosen
-                ]
+                values = [_figure(c, stat.figure) for c in chosen]
                 expected = reducers[stat.reduce.__name__](values)
-                assert float(row[f"{method}_{stat.key}"]) == pytest.approx(expected, rel=1e-9, abs=1e-12)
+                assert float(row[f"{method}_{stat.key}"]) == pytest.approx(
+                    expected, rel=1e-9, abs=1e-12, nan_ok=True
+                )
                 checked += 1
     assert checked == 9 * 3 * len(STATISTICS)
 

@@ -108,7 +108,8 @@ def test_a_held_corner_is_a_stop_short_of_it_then_the_corner(court_plan):
     inner = np.zeros(len(holds), bool)
     inner[1:-1] = True
     held = np.flatnonzero(inner & (holds > 0))
-    assert len(held) and len(path.points) == len(court_plan.waypoints) + len(held)
+    final_stop = bool(court_plan.spray[-1])  # landing with the sprayer on: a stop short of it too
+    assert len(held) and len(path.points) == len(court_plan.waypoints) + len(held) + final_stop
     for k in held:
         stop, corner = np.flatnonzero(path.waypoint == k)
         assert np.array_equal(path.points[corner], court_plan.waypoints[k])  # the next leg starts on it
@@ -127,7 +128,10 @@ def test_corner_holds_at_sharp_sprayed_turns(tmp_path, court_plan):
     held = [i for i in items if i.command == NAV and i.param1 > 0]
     assert held and all(i.param1 == 1.0 for i in held)
     none = build_mission(court_plan, MissionOptions(corner_hold=0.0))
-    assert not any(i.command == NAV and i.params[0] > 0 for i in none.items)
+    navs = [i for i in none.items if i.command == NAV]
+    # only a final stop is held, where the plan lands with the sprayer on
+    final = [len(navs) - 2] if court_plan.spray[-1] else []
+    assert [k for k, i in enumerate(navs) if i.params[0] > 0] == final
 
 
 def test_held_heading_for_an_elliptical_sprinkler(ellipse_plan):

@@ -204,6 +204,10 @@ def test_start_outside_the_free_region_is_noted_and_joined():
         # free region (3 m outside it, 0.7 m off the field): cut, and the stretch beyond the
         # dent flown on its own (only cut back, the corner stayed dry: coverage 0.991)
         (1570730029, 11, 2.3612583793049007, 0.999),
+        # a line piece clipped to S grown by 1e-7 m ended 1.03e-7 m outside F, which no path
+        # inside F reaches: "no path inside the region joins these points" (found at the
+        # effective swath's spacing)
+        (0, 9, 1.0625, 0.999),
     ],
 )
 def test_fields_the_property_run_broke_are_planned_safely(seed, vertices, radius, coverage):

@@ -37,8 +37,9 @@ def test_spray_stays_inside_eroded_field_and_covers_reachable(case):
 
 @given(fields_and_radii(max_lines=60))
 def test_spray_is_never_longer_than_paper(case):
+    # at the paper's spacing: the default, the sprinkler's effective swath, is narrower
     polygon, radius = case
-    spray = evaluate(sprayplan.plan(polygon, radius=radius, method="spray"))
+    spray = evaluate(sprayplan.plan(polygon, radius=radius, method="spray", spacing=2.0 * radius))
     paper = evaluate(sprayplan.plan(polygon, radius=radius, method="paper"))
     assert spray.path_length_m <= paper.path_length_m * (1 + 1e-9), polygon.wkt
 
@@ -59,12 +60,16 @@ def test_elliptical_footprint_stays_inside_and_covers(case, ratio, _):
     assert figures.coverage_reachable >= 0.999, (polygon.wkt, radius, ratio)
 
 
-def test_lines_are_the_fewest_evenly_spaced():
+@pytest.mark.parametrize("spacing", [4.0, 3.0, 2.5])
+def test_lines_are_the_fewest_evenly_spaced(spacing):
     field = Polygon([(0, 0), (60, 0), (60, 31), (0, 31)])
-    plan = sprayplan.plan(field, radius=2.0, method="spray", start=(30, 15), end=(30, 15))
-    # M'' = erode by 4 m: 52 x 23 m; lines run along the 52 m side, ceil(23 / 4) = 6 of them
-    assert plan.details["lines"] == 6
-    assert plan.details["spacing"] == pytest.approx(23.0 / 6)
+    plan = sprayplan.plan(field, radius=2.0, method="spray", start=(30, 15), end=(30, 15), spacing=spacing)
+    # M'' = erode by r + s/2; lines run along its long side, the fewest at most s apart
+    inset = 2.0 + spacing / 2.0
+    width = 31.0 - 2.0 * inset
+    count = math.ceil(width / spacing - 1e-9)
+    assert plan.details["lines"] == count and plan.spacing == spacing
+    assert plan.details["spacing"] == pytest.approx(width / count)
     legs = np.diff(plan.waypoints, axis=0)
     ring_y = {2.0, 29.0}
     ys = sorted(
@@ -75,19 +80,33 @@ def test_lines_are_the_fewest_evenly_spaced():
         }
         - ring_y
     )
-    assert len(ys) == 6
-    assert np.allclose(np.diff(ys), 23.0 / 6)
+    assert len(ys) == count
+    assert np.allclose(np.diff(ys), width / count)
+    assert ys[0] == pytest.approx(inset + width / count / 2.0)
 
 
-def test_line_ends_stop_short_of_the_ring():
+@pytest.mark.parametrize("spacing", [4.0, 3.0])
+def test_line_ends_stop_short_of_the_ring(spacing):
     field = Polygon([(0, 0), (60, 0), (60, 31), (0, 31)])
-    plan = sprayplan.plan(field, radius=2.0, method="spray")
+    plan = sprayplan.plan(field, radius=2.0, method="spray", spacing=spacing)
     xs = plan.waypoints[:, 0]
     interior = xs[(xs > 2.0 + 1e-6) & (xs < 58.0 - 1e-6)]
-    # strips 23/6 m wide: a line may end sqrt(r^2 - (w/2)^2) short of M'' (x = 4 and 56) and
-    # still wet the strip's corners
-    short = math.sqrt(2.0**2 - (23.0 / 12) ** 2)
-    assert np.any(np.isclose(interior, 4.0 + short)) and np.any(np.isclose(interior, 56.0 - short))
+    # strips w wide: a line may end sqrt(r^2 - (w/2)^2) short of M'' (x = r + s/2 from the
+    # edges) and still wet the strip's corners
+    inset = 2.0 + spacing / 2.0
+    width = 31.0 - 2.0 * inset
+    strip = width / math.ceil(width / spacing - 1e-9)
+    short = math.sqrt(2.0**2 - (strip / 2.0) ** 2)
+    assert np.any(np.isclose(interior, inset + short)) and np.any(np.isclose(interior, 60.0 - inset - short))
+
+
+def test_a_spacing_wider_than_the_footprint_is_refused():
+    field = Polygon([(0, 0), (60, 0), (60, 31), (0, 31)])
+    with pytest.raises(sprayplan.InputError, match="wider than the footprint"):
+        sprayplan.plan(field, radius=2.0, spacing=4.5)
+    with pytest.raises(sprayplan.InputError, match="flies its lines 2 r"):
+        sprayplan.plan(field, radius=2.0, method="paper", spacing=3.0)
+    assert sprayplan.plan(field, radius=2.0, method="paper", spacing=4.0).spacing == 4.0
 
 
 def test_ellipse_needs_fewer_lines_than_its_inscribed_circle():
@@ -158,14 +177,14 @@ def test_unknown_completion_is_refused(rectangle):
 def test_routes_laid_out_in_one_batch_are_the_built_routes_and_take_their_time(case):
     polygon, radius = case
     field = Field.from_local(polygon)
-    regions = spray._regions(field, radius)
+    regions = spray._regions(field, radius, 2.0 * radius)
     assume(len(regions.m1) >= 3 and len(regions.m2) >= 3)
     angles = spray._unique_angles(spray._edge_angles(regions.m1))[:3]
     plane = spray._plane(GroundFootprint.circle(radius), 0.0)
     s, e = regions.m1[0], regions.m1[len(regions.m1) // 2]
     vehicle = Vehicle()
-    timed = spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0)
-    built = list(spray.ring_routes(regions, angles, s, e, {}, spray.Levels(5.0), radius))
+    timed = spray.timed_ring_routes(regions, angles, s, e, plane, vehicle, 5.0, 2.0 * radius)
+    built = list(spray.ring_routes(regions, angles, s, e, {}, spray.Levels(5.0), radius, 2.0 * radius))
     # ring_routes' order: direction, sweep variant, ring first then last, ring direction
     assert len(built) == len(timed.times) == 16 * len(angles)
     for k, (cost, length) in enumerate(zip(timed.times, timed.lengths, strict=True)):

@@ -135,6 +135,9 @@ def test_a_drawn_field_is_planned_as_the_command_line_plans_it(client, tmp_path,
     printed = capsys.readouterr().out
     assert f"path length                     {figures['path_length_m']:.1f} m" in printed
     assert f"flight time (ArduCopter model)  {figures['flown_time_s']:.0f} s" in printed
+    # the page's dose is the planned paths' (the command line's first column)
+    assert f"dose at line spacing {figures['line_spacing_m']:.3f} m" in printed
+    assert f"dose CV, reachable target     {100 * figures['dose_cv_reachable']:.1f}%" in printed
 
 
 @pytest.mark.parametrize(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import partial
+from functools import lru_cache, partial
 
 import numpy as np
 import shapely
@@ -13,12 +13,13 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
 from .core.field import Field
+from .core.pattern import ASABE_CV_LIMIT, LateralPattern, effective_swath, uniform_pattern
 from .core.plan import Plan
 from .core.sprinkler import Paraboloid
 from .errors import FieldError, FootprintTooLargeError, InputError
 from .geometry.footprint import GroundFootprint
 from .geometry.region import QUAD_SEGS, erode, polygons_of, simplify_inside, simplify_outside, vertex_count
-from .planners import PlanRequest, check_options, get_planner, needs_convex
+from .planners import PlanRequest, check_options, get_planner, needs_convex, takes_spacing
 from .vehicle.flight import Vehicle
 from .vehicle.sorties import Resources
 
@@ -86,6 +87,9 @@ def plan(
     refill: object = None,
     no_spray: object = (),
     simplify: float = SIMPLIFY_TOLERANCE_M,
+    spacing: float | None = None,
+    pattern: LateralPattern | None = None,
+    swath_cv: float = ASABE_CV_LIMIT,
     **options: object,
 ) -> Plan:
     """Plan coverage of a field by a footprint of ``radius`` metres.
@@ -111,7 +115,15 @@ def plan(
     mission of its own. A field that is not convex, or a no-spray zone, of more than
     :data:`DENSE_VERTICES` vertices is planned on a copy simplified within ``simplify`` metres (0: never), the
     field inside the real one, the zones round the real ones; a note says so.
+
+    ``spacing`` (m) is the distance between lines for the planners that take one (``spray``,
+    ``pieces``); ``None`` is the sprinkler's effective swath: the widest spacing at which
+    overlapped passes of its lateral ``pattern`` (default: the footprint wetted uniformly)
+    deposit with a coefficient of variation of at most ``swath_cv`` (ASABE S386.2's 25 %),
+    never wider than the footprint. The paper's method and the baselines fly ``2 r`` apart.
+    ``pattern`` is kept in the plan for the dose judge (:mod:`sprayplan.evaluate.dose`).
     """
+    notes: list[str] = []
     field = Field.from_local(polygon)
     if no_spray:
         if isinstance(no_spray, BaseGeometry):
@@ -141,9 +153,13 @@ def plan(
         vehicle = Vehicle() if speed is None else Vehicle(speed=_positive(speed, "speed"))
     planner = get_planner(method)
     check_options(method, options)
+    if pattern is not None and not isinstance(pattern, LateralPattern):
+        raise InputError(f"pattern must be a LateralPattern, got {type(pattern).__name__}")
+    line_spacing, spacing_note = _line_spacing(method, spacing, pattern, swath_cv, radius, footprint)
+    if spacing_note:
+        notes.append(spacing_note)
     start_xy = _point(start, "start")
     end_xy = _point(end, "end")
-    notes: list[str] = []
     planning = _shrunk(_simplified(field, simplify, notes), margin)
     region = planning.eroded(radius)
     hover = partial(
@@ -171,7 +187,17 @@ def plan(
                 f"field: the {name} leg leaves the safe region"
             )
     request = PlanRequest(
-        planning, radius, s, e, vehicle, dict(options), footprint, altitude, start_xy is None, end_xy is None
+        planning,
+        radius,
+        s,
+        e,
+        vehicle,
+        dict(options),
+        footprint,
+        altitude,
+        start_xy is None,
+        end_xy is None,
+        line_spacing if takes_spacing(method) else None,
     )
     try:
         route = planner(request)
@@ -191,6 +217,8 @@ def plan(
         details=dict(route.details, margin=margin),
         footprint=route.footprint,
         altitudes=route.altitudes,
+        pattern=pattern,
+        spacing=line_spacing,
         pieces=tuple(
             Plan(
                 piece.waypoints,
@@ -204,6 +232,8 @@ def plan(
                 details=dict(piece.details, margin=margin),
                 footprint=piece.footprint,
                 altitudes=piece.altitudes,
+                pattern=pattern,
+                spacing=line_spacing,
             )
             for piece in route.pieces
         ),
@@ -218,6 +248,49 @@ def plan(
             pieces=tuple(replace(p, sorties=split(p, resources, vehicle, None)) for p in result.pieces),
         )
     return result
+
+
+@lru_cache(maxsize=8)
+def _uniform_swath_share(limit: float) -> float:
+    """The effective swath of a uniformly wetted footprint over its width (the pattern's
+    shape does not depend on its size)."""
+    return effective_swath(uniform_pattern(1.0), limit).effective_swath / 2.0
+
+
+def _line_spacing(
+    method: str,
+    spacing: object,
+    pattern: LateralPattern | None,
+    limit: float,
+    radius: float,
+    footprint: GroundFootprint | None,
+) -> tuple[float, str | None]:
+    """The line spacing (m) a plan is made for, and a note when the pattern's swath had to
+    be narrowed to the footprint. The width across the lines is ``2 r``, or an ellipse's
+    long axis, which the spray planner holds across them."""
+    width = 2.0 * (radius if footprint is None else max(footprint.semi_x, footprint.semi_y))
+    if not takes_spacing(method):
+        if spacing is not None and not math.isclose(float(spacing), 2.0 * radius, rel_tol=1e-9):
+            raise InputError(
+                f"the {method} planner flies its lines 2 r = {2.0 * radius:g} m apart, as the paper "
+                "does; a spacing is for the spray and pieces planners"
+            )
+        return 2.0 * radius, None
+    if spacing is not None:
+        return _positive(spacing, "line spacing"), None
+    try:
+        limit = float(limit)
+    except (TypeError, ValueError):
+        raise InputError(f"swath CV limit must be a number, got {limit!r}") from None
+    if pattern is None:
+        return _uniform_swath_share(limit) * width, None
+    swath = effective_swath(pattern, limit).effective_swath
+    if swath <= width:
+        return swath, None
+    return width, (
+        f"the pattern's effective swath {swath:.2f} m is wider than the footprint the plan keeps "
+        f"complete ({width:.2f} m): lines are {width:.2f} m apart"
+    )
 
 
 def _metres(value: object, name: str) -> float:

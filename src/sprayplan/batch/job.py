@@ -39,6 +39,8 @@ COLUMNS = (
     "missions",
     "coverage",
     "reachable_coverage",
+    "spacing_m",
+    "dose_cv",
     "excursion_m",
     "folder",
     "source",
@@ -48,7 +50,8 @@ COLUMNS = (
 ArduCopter model's time of every mission (take-off and landing included), ``planned_time_s``
 the planning model's; ``liquid_l`` is known when a tank and rate are given; ``excursion_m``
 is the path's largest excursion outside the field eroded by the footprint (0 for a safe
-plan)."""
+plan); ``spacing_m`` is the line spacing and ``dose_cv`` the coefficient of variation of the
+planned paths' dose over the reachable target (:mod:`sprayplan.evaluate.dose`)."""
 
 
 @dataclass(frozen=True)
@@ -160,7 +163,7 @@ def plan_job(job: FieldJob) -> FieldOutcome:
         return failed(job, job.error or "the field could not be read")
     try:
         result = plan(job.field, **job.keywords)
-        figures = evaluate(result)
+        figures = evaluate(result, dose=True)
         files = _render(result, job, figures)
         time_s = None if result.hover else _flown_time(result, job.options)
     except SprayplanError as exc:
@@ -180,6 +183,8 @@ def plan_job(job: FieldJob) -> FieldOutcome:
         missions=len(flights(result)),
         coverage=round(figures.coverage_field, 6),
         reachable_coverage=round(figures.coverage_reachable, 6),
+        spacing_m=round(result.spacing, 4) if result.spacing else None,
+        dose_cv=None if figures.dose is None else round(figures.dose.cv_reachable, 4),
         excursion_m=round(figures.excursion_outside_eroded_m, 4),
         error="",
     )

@@ -1,4 +1,5 @@
-"""Command line: ``sprayplan plan | batch | serve | resume | fit | upload | pump-guard | demo | experiment``,
+"""Command line: ``sprayplan plan | batch | serve | resume | fit | pattern | upload | pump-guard | demo |
+experiment``,
 one module per command.
 
 Errors in the input print one line, ``sprayplan: error: ...``, and exit with code 2.
@@ -12,10 +13,10 @@ from collections.abc import Sequence
 from importlib.metadata import version
 
 from ..errors import SprayplanError
-from . import batch, demo, experiment, fit, guard, plan, resume, serve, upload
+from . import batch, demo, experiment, fit, guard, pattern, plan, resume, serve, upload
 
 EXIT_USAGE = 2
-COMMANDS = (plan, batch, serve, resume, fit, upload, guard, demo, experiment)
+COMMANDS = (plan, batch, serve, resume, fit, pattern, upload, guard, demo, experiment)
 
 
 def build_parser() -> argparse.ArgumentParser:

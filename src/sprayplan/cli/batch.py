@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import InputError, SprayplanError
 from ..planners import available
 from .common import add_cluster_options, add_farm_options, mission_options
-from .plan import add_plan_options, plan_keywords
+from .plan import add_pattern_option, add_plan_options, plan_keywords
 
 ATTRIBUTE_OPTIONS = {
     "radius": float,
@@ -95,6 +95,7 @@ def add_parser(commands) -> None:
     )
     add_cluster_options(p, default_workers=os.cpu_count() or 1)
     add_plan_options(p)
+    add_pattern_option(p)
     p.set_defaults(run=run)
 
 

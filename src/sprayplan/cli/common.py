@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -183,6 +184,61 @@ def format_figures(figures: Figures, flown_time: float | None = None) -> str:
     ]
     width = max(len(name) for name, _ in rows)
     return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+@dataclass(frozen=True)
+class Judged:
+    """What the commands print of a plan: the judge's figures (with the dose of the planned
+    paths), the ArduCopter model's report, and the dose of the model's flight with its map
+    (``None`` for a single hover point, which flies nowhere)."""
+
+    figures: object
+    report: object
+    dose: object
+    dose_figures: object
+
+
+def judge(result, options, spray_speed_min: float, resolution: float | None = None) -> Judged:
+    """Judge ``result`` as ``plan`` and ``demo`` print it (see :class:`Judged`)."""
+    from ..evaluate import evaluate
+    from ..evaluate.dose import dose_figures, track_dose
+    from ..evaluate.flown import flown_report
+
+    figures = evaluate(result, dose=True)
+    if result.hover:
+        return Judged(figures, None, None, None)
+    report = flown_report(result, options, spray_speed_min)
+    dose = track_dose(result, [report.flight.track], resolution)
+    return Judged(figures, report, dose, dose_figures(result, dose))
+
+
+def format_dose(planned, flown=None) -> str:
+    """The dose figures (:class:`~sprayplan.evaluate.dose.DoseFigures`) of the planned path
+    and, when given, of the ArduCopter model's flight, side by side."""
+    columns = [planned] if flown is None else [planned, flown]
+    rows = [
+        ("dose CV, reachable target", lambda d: f"{d.cv_reachable:.1%}"),
+        ("dose CV, eroded field M'", lambda d: f"{d.cv_eroded:.1%}"),
+        ("dose CV, interior M''", lambda d: f"{d.cv_interior:.1%}"),
+        ("under-dosed (< 0.5 target)", lambda d: f"{d.under_dosed:.2%}"),
+        ("over-dosed (> 1.5 target)", lambda d: f"{d.over_dosed:.2%}"),
+        ("mean dose / target", lambda d: f"{d.mean_relative:.3f}"),
+        ("M' below half its mean", lambda d: f"{d.eroded_below_half_mean:.2%}"),
+        ("edge band dose / M'", lambda d: f"{d.edge_band_relative:.3f}"),
+        ("liquid off target", lambda d: f"{d.off_target_liquid:.2%}"),
+    ]
+    heads = ["planned"] + (["ArduCopter model"] if flown is not None else [])
+    width = max(len(name) for name, _ in rows)
+    cells = [[show(d) for d in columns] for _, show in rows]
+    widths = [max(len(h), *(len(c[k]) for c in cells)) for k, h in enumerate(heads)]
+    lines = [
+        f"dose at line spacing {planned.spacing_m:.3f} m (raster {planned.resolution_m:.2f} m), "
+        "relative to the target dose:",
+        f"{'':<{width}}  " + "  ".join(h.rjust(w) for h, w in zip(heads, widths, strict=True)),
+    ]
+    for (name, _), row in zip(rows, cells, strict=True):
+        lines.append(f"{name:<{width}}  " + "  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)))
+    return "\n".join(lines)
 
 
 def describe_footprint(result) -> str:

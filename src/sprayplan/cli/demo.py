@@ -9,10 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from ..api import DEFAULT_METHOD, plan
-from ..evaluate import evaluate
-from ..evaluate.flown import flown_report
 from ..planners import available
-from .common import autopilot_report, describe_footprint, format_figures
+from .common import autopilot_report, describe_footprint, format_dose, format_figures, judge
 
 
 def add_parser(commands) -> None:
@@ -27,6 +25,7 @@ def run(args: argparse.Namespace) -> int:
     from ..io.atomic import write_text
     from ..io.export import export
     from ..io.geojson import field_to_geojson
+    from ..plots.dose import save_dose_png
     from ..plots.plans import save_mission_png, save_plan_png
     from ..vehicle.mission import MissionOptions, build_mission
 
@@ -44,8 +43,9 @@ def run(args: argparse.Namespace) -> int:
         altitude=demo.ALTITUDE_M,
         speed=demo.SPEED_MPS,
     )
-    figures = evaluate(result)
     options = MissionOptions()
+    judged = judge(result, options, 1.0)
+    figures, report = judged.figures, judged.report
     files = ["plan.geojson", "plan.kml"]
     if args.method in ("spray", "paper"):
         files += ["plan.waypoints", "plan.plan", "plan.fence", "plan.fen"]
@@ -69,8 +69,9 @@ def run(args: argparse.Namespace) -> int:
             plaza.append(feature)
     write_text(out / "plaza.geojson", json.dumps({"type": "FeatureCollection", "features": plaza}) + "\n")
     files += ["court.geojson", "hectare.geojson", "plaza.geojson"]
-    report = flown_report(result, options, 1.0)
     table = format_figures(figures, report.figures.flight_time_s)
+    table += "\n" + format_dose(figures.dose, judged.dose_figures)
+    save_dose_png(result, judged.dose, judged.dose_figures, out / "dose.png")
     summary = (
         f"# sprayplan demo: {field.name}\n\n"
         f"- field: {demo.COURT_LENGTH_M:g} m x {demo.COURT_WIDTH_M:g} m centred on "
@@ -83,5 +84,6 @@ def run(args: argparse.Namespace) -> int:
     )
     write_text(out / "summary.md", summary)
     print(summary.rstrip())
-    print(f"\nwrote {', '.join(str(out / n) for n in [*files, 'plan.png', 'mission.png', 'summary.md'])}")
+    names = [*files, "plan.png", "mission.png", "dose.png", "summary.md"]
+    print(f"\nwrote {', '.join(str(out / n) for n in names)}")
     return 0

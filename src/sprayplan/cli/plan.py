@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..api import DEFAULT_METHOD, DENSE_VERTICES, SIMPLIFY_TOLERANCE_M, plan
+from ..core.pattern import ASABE_CV_LIMIT
 from ..errors import InputError
-from ..evaluate import evaluate
 from ..planners import available
 from ..vehicle.flight import Vehicle
 from .common import (
@@ -16,7 +16,9 @@ from .common import (
     autopilot_report,
     describe_footprint,
     footprint_keywords,
+    format_dose,
     format_figures,
+    judge,
     latlon,
     local,
     mission_options,
@@ -56,7 +58,27 @@ def add_parser(commands) -> None:
         help="where to refill and swap batteries (default: take-off)",
     )
     p.add_argument("--png", help="also draw the plan to this PNG")
+    add_pattern_option(p)
+    p.add_argument(
+        "--dose-png", metavar="PNG", help="also draw the dose map (ArduCopter model's flight) to this PNG"
+    )
+    p.add_argument(
+        "--dose-resolution",
+        type=float,
+        metavar="M",
+        help="cell of the dose raster in metres (default a tenth of the footprint radius)",
+    )
     p.set_defaults(run=run)
+
+
+def add_pattern_option(p: argparse.ArgumentParser) -> None:
+    """The measured pattern, for ``plan`` and ``batch`` (a file, so not a page setting)."""
+    p.add_argument(
+        "--pattern",
+        metavar="CSV",
+        help="the sprinkler's measured lateral pattern (offset_m,deposit): sets the default line "
+        "spacing (its effective swath) and the dose (default: the footprint wetted uniformly)",
+    )
 
 
 def add_plan_options(p: argparse.ArgumentParser) -> None:
@@ -109,6 +131,21 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--completion", choices=["ring", "dry-walk"], help="spray: how the frontier is covered")
     p.add_argument(
+        "--spacing",
+        type=float,
+        metavar="M",
+        help="spray, pieces: metres between lines (default the sprinkler's effective swath; "
+        "the other methods fly 2 r apart)",
+    )
+    p.add_argument(
+        "--swath-cv",
+        type=float,
+        default=ASABE_CV_LIMIT,
+        metavar="CV",
+        help="the effective swath's largest CV of overlapped passes "
+        f"(default {ASABE_CV_LIMIT:g}, ASABE S386.2)",
+    )
+    p.add_argument(
         "--arc-tolerance",
         type=float,
         metavar="M",
@@ -142,9 +179,21 @@ def plan_keywords(args: argparse.Namespace) -> dict:
         margin=args.margin,
         simplify=args.simplify,
         resources=resources(args),
+        spacing=args.spacing,
+        swath_cv=args.swath_cv,
+        pattern=pattern_of(args),
         **footprint_keywords(args),
         **planner_options(args),
     )
+
+
+def pattern_of(args: argparse.Namespace):
+    """The pattern fitted to ``--pattern``'s file, if one was given."""
+    if getattr(args, "pattern", None) is None:
+        return None
+    from .pattern import measured
+
+    return measured(args.pattern)[0]
 
 
 def resources(args: argparse.Namespace):
@@ -177,11 +226,14 @@ def format_sorties(result) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..evaluate.flown import flown_report
     from ..io import read_field
     from ..io.export import check_outputs, write_outputs
 
     outputs = check_outputs(([args.output] if args.output else []) + list(args.mission))
+    if args.dose_resolution is not None and not args.dose_resolution > 0:
+        raise InputError(
+            f"--dose-resolution must be a positive number of metres, got {args.dose_resolution:g}"
+        )
     options = mission_options(args)
     field = read_field(args.field, args.no_spray, args.layer, args.crs, args.buffer, args.select)
     result = plan(
@@ -191,12 +243,21 @@ def run(args: argparse.Namespace) -> int:
         refill=local(field, args.refill),
         **plan_keywords(args),
     )
-    figures = evaluate(result)
+    judged = judge(result, options, args.spray_speed_min, args.dose_resolution)
+    figures, report = judged.figures, judged.report
+    if args.dose_png and judged.dose is None:  # refused before any file is written
+        raise InputError(
+            "a single hover point sprays nothing at zero ground speed: there is no dose map to draw"
+        )
     written = write_outputs(result, outputs, options, figures)
     if args.png:
         from ..plots.plans import save_result_png
 
         written.append(save_result_png(result, args.png))
+    if args.dose_png:
+        from ..plots.dose import save_dose_png
+
+        written.append(save_dose_png(result, judged.dose, judged.dose_figures, args.dose_png))
     print(
         f"{field.name}: method {result.method}, footprint radius {result.radius:.3f} m, "
         f"altitude {result.altitude:g} m, {len(result.waypoints)} waypoints"
@@ -206,8 +267,9 @@ def run(args: argparse.Namespace) -> int:
         print(describe_footprint(result))
     for note in result.notes:
         print(f"note: {note}")
-    report = None if result.hover else flown_report(result, options, args.spray_speed_min)
     print(format_figures(figures, None if report is None else report.figures.flight_time_s))
+    if figures.dose is not None:
+        print(format_dose(figures.dose, judged.dose_figures))
     if result.sorties:
         print(format_sorties(result))
     if report is not None:

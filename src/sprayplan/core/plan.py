@@ -8,6 +8,7 @@ import numpy as np
 
 from ..geometry.footprint import GroundFootprint
 from .field import Field
+from .pattern import LateralPattern
 
 
 @dataclass(frozen=True, eq=False)
@@ -23,7 +24,10 @@ class Plan:
     (defaults to the nominal one everywhere). ``sorties`` are the flights the plan is cut
     into when a tank or battery cannot do it in one (see :mod:`sprayplan.vehicle.sorties`);
     ``pieces`` are further plans, each a mission of its own, for parts of the field that
-    cannot be reached from the take-off point without leaving the free region.
+    cannot be reached from the take-off point without leaving the free region. ``pattern``
+    is the sprinkler's measured lateral deposit, which the dose judge spreads over the
+    footprint (``None``: the footprint wets uniformly; see :mod:`sprayplan.evaluate.dose`);
+    ``spacing`` is the line spacing (m) the plan was made for, to which the pump is set.
     """
 
     waypoints: np.ndarray
@@ -40,6 +44,8 @@ class Plan:
     altitudes: np.ndarray | None = None
     sorties: tuple = ()  # sprayplan.vehicle.sorties.Sortie, when the plan was cut for tank and battery
     pieces: tuple[Plan, ...] = ()
+    pattern: LateralPattern | None = None  # the sprinkler's measured deposit (None: uniform footprint)
+    spacing: float | None = None  # m between lines (None: the footprint's width, 2 r)
 
     def __post_init__(self) -> None:
         waypoints = np.asarray(self.waypoints, float).reshape(-1, 2)

@@ -71,9 +71,18 @@ class Track:
     def wet(self, footprint: GroundFootprint, nominal_altitude: float) -> BaseGeometry:
         """Ground the ``footprint`` (as at ``nominal_altitude`` m, scaling with the flown
         altitude) wets where the pump ran."""
+        return sprayed_region(
+            self.points,
+            self.sprayed,
+            footprint,
+            self.steady_altitudes(nominal_altitude),
+            nominal_altitude,
+            tolerance=TOLERANCE_M,
+        )
+
+    def steady_altitudes(self, nominal_altitude: float) -> np.ndarray:
+        """The samples' altitudes (m), those within :data:`ALTITUDE_BAND` of
+        ``nominal_altitude`` set to it."""
         altitudes = np.maximum(self.altitudes, 1e-3)
         steady = np.abs(altitudes - nominal_altitude) <= ALTITUDE_BAND * nominal_altitude
-        altitudes = np.where(steady, nominal_altitude, altitudes)
-        return sprayed_region(
-            self.points, self.sprayed, footprint, altitudes, nominal_altitude, tolerance=TOLERANCE_M
-        )
+        return np.where(steady, nominal_altitude, altitudes)

@@ -11,7 +11,7 @@ distances in m, times in s.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import shapely
@@ -34,6 +34,7 @@ from ..geometry.footprint import erode as erode_by
 from ..geometry.footprint import reachable as reachable_by
 from ..geometry.polyline import heading_changes, path_length
 from ..vehicle.flight import Vehicle, flight_time
+from .dose import DoseFigures, dose_figures, plan_dose
 
 TURN_THRESHOLD_DEG = 10.0
 """A vertex where the heading changes by more than this counts as a turn."""
@@ -56,6 +57,7 @@ class Figures:
     field_area_m2: float
     reachable_area_m2: float
     sprayed_area_m2: float
+    dose: DoseFigures | None = None  # the dose of the planned paths, when asked for
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -168,11 +170,16 @@ def evaluate_flights(
     )
 
 
-def evaluate(plan: Plan, vehicle: Vehicle | None = None) -> Figures:
+def evaluate(plan: Plan, vehicle: Vehicle | None = None, dose: bool = False) -> Figures:
     """All figures of ``plan`` and its pieces (every mission it flies) over the field and
-    its target; the vehicle defaults to the plan's cruise speed."""
+    its target; the vehicle defaults to the plan's cruise speed. With ``dose``, also the
+    dose figures of its paths (:mod:`.dose`; not of a single hover point, whose pump,
+    proportional to ground speed, sprays nothing)."""
     vehicle = vehicle or Vehicle(speed=plan.speed)
     flights = [Flight(m.waypoints, m.spray, m.altitudes) for m in plan.missions]
-    return evaluate_flights(
+    figures = evaluate_flights(
         flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
     )
+    if dose and not plan.hover:
+        figures = replace(figures, dose=dose_figures(plan, plan_dose(plan)))
+    return figures

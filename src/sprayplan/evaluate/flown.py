@@ -123,12 +123,14 @@ def recommend_spray_speed_min(
 @dataclass(frozen=True)
 class FlownReport:
     """What the ArduCopter model says of a mission as written: its flight judged, the holds
-    (s per waypoint), the advised ``SPRAY_SPEED_MIN`` (m/s) and the flight with it."""
+    (s per waypoint), the advised ``SPRAY_SPEED_MIN`` (m/s) and the flight with it, and the
+    flight itself (its track, for the dose)."""
 
     figures: FlownFigures
     holds: np.ndarray
     advice: float
     advised: FlownFigures
+    flight: FlownPath
 
 
 def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) -> FlownReport:
@@ -138,4 +140,4 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     model = AutopilotModel(spray_speed_min=spray_speed_min)
     flight = fly(plan, model=model, holds=holds)  # one flight: the advice only re-runs the pump
     advice, advised = recommend_spray_speed_min(plan, model=model, holds=holds, flown=flight)
-    return FlownReport(judged(plan, flight, advised), holds, advice, advised)
+    return FlownReport(judged(plan, flight, advised), holds, advice, advised, flight)

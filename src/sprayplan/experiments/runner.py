@@ -14,6 +14,7 @@ from tqdm import tqdm
 
 from ..api import plan
 from ..batch.tasks import run_tasks
+from ..errors import InputError
 from ..evaluate import evaluate
 from ..io.atomic import write_text
 from ..planners import get_planner
@@ -43,7 +44,8 @@ def _holes(polygon: object) -> list:
 
 def parse_method(label: str) -> tuple[str, dict]:
     """``"spray:design=cells"`` to ``("spray", {"design": "cells"})``: a planner and its
-    options, so that variants of one planner can be compared side by side."""
+    options, so that variants of one planner can be compared side by side (a spacing may be
+    given in radii, ``"spray:spacing=2r"``; see :func:`in_metres`)."""
     name, _, rest = label.partition(":")
     options = {}
     for item in filter(None, rest.split(",")):
@@ -94,10 +96,22 @@ def run_cases(
         return run_tasks(_record, tasks, workers, scheduler, bar)
 
 
+def in_metres(options: dict, radius: float) -> dict:
+    """``options`` with a ``spacing`` given in radii (``"1.7r"``) in metres."""
+    spacing = options.get("spacing")
+    if isinstance(spacing, str) and spacing.endswith("r"):
+        try:
+            return dict(options, spacing=float(spacing[:-1]) * radius)
+        except ValueError:
+            raise InputError(f"spacing {spacing!r} is neither metres nor radii (such as 1.7r)") from None
+    return options
+
+
 def _record(task: _Task) -> dict:
     case, method, radius, group_key = task.case, task.method, task.radius, task.group_key
     vehicle = Vehicle(speed=task.speed)
     name, options = parse_method(method)
+    options = in_metres(options, radius)
     times = []
     for _ in range(max(1, task.repeats)):
         t0 = time.perf_counter()
@@ -111,7 +125,7 @@ def _record(task: _Task) -> dict:
             **options,
         )
         times.append(1000.0 * (time.perf_counter() - t0))
-    figures = evaluate(result, vehicle)
+    figures = evaluate(result, vehicle, dose=True)
     record = {
         "method": method,
         group_key: case.group,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -24,6 +25,13 @@ class Statistic:
     figure: str  # judge figure name, or "plan_ms"
     reduce: Callable[[list[float]], float]
     fmt: Callable[[float], str]
+
+
+def finite_mean(values: list[float]) -> float:
+    """Mean of the finite values (NaN if none): a field too small for an interior, or a
+    hover point, has no dose CV."""
+    finite = [v for v in values if math.isfinite(v)]
+    return statistics.fmean(finite) if finite else math.nan
 
 
 def mmss(seconds: float) -> str:
@@ -52,6 +60,16 @@ STATISTICS = [
         "off_target_m2", "off-target (m²)", "off_target_area_m2", statistics.fmean, lambda v: f"{v:.1f}"
     ),
     Statistic("plan_ms_median", "plan (ms)", "plan_ms", statistics.median, lambda v: f"{v:.2f}"),
+    Statistic("dose_cv_interior", "CV M''", "dose.cv_interior", finite_mean, lambda v: f"{v:.3f}"),
+    Statistic("dose_cv_eroded", "CV M'", "dose.cv_eroded", finite_mean, lambda v: f"{v:.3f}"),
+    Statistic(
+        "dose_below_half",
+        "M' < half (%)",
+        "dose.eroded_below_half_mean",
+        finite_mean,
+        lambda v: f"{100 * v:.2f}",
+    ),
+    Statistic("dose_spacing_m", "spacing (m)", "dose.spacing_m", finite_mean, lambda v: f"{v:.2f}"),
 ]
 
 SECTIONS = [
@@ -62,11 +80,22 @@ SECTIONS = [
         ["worst_excursion_field_m", "worst_excursion_eroded_m"],
     ),
     ("Mean off-target area and median planning time", ["off_target_m2", "plan_ms_median"]),
+    (
+        "Dose of the planned paths (uniform footprint): mean CV over the interior M'' and over M', "
+        "share of M' below half its mean dose, line spacing",
+        ["dose_cv_interior", "dose_cv_eroded", "dose_below_half", "dose_spacing_m"],
+    ),
 ]
 
 
 def _value(record: dict, figure: str) -> float:
-    return float(record["plan_ms"] if figure == "plan_ms" else record["figures"][figure])
+    """A record's figure; ``"dose.x"`` is figure ``x`` of its dose (NaN where it has none,
+    such as a single hover point's)."""
+    if figure == "plan_ms":
+        return float(record["plan_ms"])
+    group, _, name = figure.rpartition(".")
+    values = record["figures"].get(group) if group else record["figures"]
+    return float("nan") if values is None else float(values[name])
 
 
 def summarize(records: Sequence[dict], methods: Sequence[str], group_key: str = "n") -> list[dict]:

@@ -248,10 +248,11 @@ SPAN_BATCH = 1_000_000
 
 
 def even_covering_lines(
-    ring: np.ndarray, angles: np.ndarray, radius: float
+    ring: np.ndarray, angles: np.ndarray, radius: float, max_spacing: float | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For each direction ``angles[a]`` (rad), the fewest lines at a spacing of at most
-    ``2 radius`` spread evenly across the convex ``ring`` (as :func:`even_offsets`), each
+    ``max_spacing`` (default ``2 radius``, the widest a disc of ``radius`` covers) spread
+    evenly across the convex ``ring`` (as :func:`even_offsets`), each
     cut to the shortest segment whose swept disc covers its strip: their ends at low and high
     ``u`` (ENU, ``(T, 2)`` each, direction after direction), the number of lines per
     direction and the spacing (m) per direction."""
@@ -261,7 +262,7 @@ def even_covering_lines(
     uv = np.asarray(ring, float) @ axes.transpose(0, 2, 1)  # (A, n, 2): each SweepFrame's to_frame
     v_min, v_max = uv[..., 1].min(axis=1), uv[..., 1].max(axis=1)
     span = v_max - v_min
-    counts = even_counts(span, 2.0 * radius)
+    counts = even_counts(span, 2.0 * radius if max_spacing is None else max_spacing)
     spacing = span / counts  # offsets as even_offsets places them, for every direction
     direction, k = owners_and_places(counts)
     offsets = v_min[direction] + (k + 0.5) * spacing[direction]

@@ -47,6 +47,26 @@ def numeric_rows(path: Path, min_columns: int) -> tuple[list[str] | None, list[t
     return header, rows
 
 
+def read_columns(path: str | Path, names: tuple[str, ...], what: str) -> np.ndarray:
+    """The columns ``names`` of a small numeric CSV file ``(n, len(names))``: by its header
+    where it has one (a header line is optional), else the first columns in that order;
+    ``what`` names a row in the error when there is none."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such file")
+    header, rows = numeric_rows(path, len(names))
+    cols = list(range(len(names)))
+    if header is not None:
+        try:
+            cols = [header.index(name) for name in names]
+        except ValueError:
+            raise InputError(f"{path}:1: header {header} must name columns {', '.join(names)}") from None
+    values = [[parse_number(cells[c], f"{path}:{number}") for c in cols] for number, cells in rows]
+    if not values:
+        raise InputError(f"{path}: no {what} rows found")
+    return np.array(values)
+
+
 def parse_number(text: str, where: str) -> float:
     try:
         value = float(text)

@@ -18,7 +18,8 @@ class PlanRequest:
     """A planning problem in the field's ENU frame: inscribed footprint ``radius`` (m),
     take-off ``start`` and landing ``end`` points (m), vehicle limits, method-specific
     ``options``; ``footprint`` is the sprinkler's ground ellipse at the nominal
-    ``altitude`` (m), for planners that can hold a heading (its heading is ignored)."""
+    ``altitude`` (m), for planners that can hold a heading (its heading is ignored);
+    ``spacing`` (m) is the line spacing for planners that take one."""
 
     field: Field
     radius: float
@@ -30,6 +31,7 @@ class PlanRequest:
     altitude: float = 5.0
     start_is_default: bool = False  # the planner may move a default start or end onto its own
     end_is_default: bool = False  # eroded field (an elliptical footprint's depends on heading)
+    spacing: float | None = None  # m between lines, across them; None: the footprint's width
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,20 +54,24 @@ Planner = Callable[[PlanRequest], Route]
 _REGISTRY: dict[str, Planner] = {}
 _CONVEX_ONLY: set[str] = set()
 _OPTIONS: dict[str, tuple[str, ...]] = {}
+_SPACED: set[str] = set()
 
 
 def register(
-    name: str, convex_only: bool = False, options: tuple[str, ...] = ()
+    name: str, convex_only: bool = False, options: tuple[str, ...] = (), spacing: bool = False
 ) -> Callable[[Planner], Planner]:
     """Class the decorated function as the planner called ``name``, which takes the keyword
     ``options`` named; ``convex_only`` planners are given convex fields without holes or
-    no-spray zones only."""
+    no-spray zones only; ``spacing`` planners fly their lines at the request's spacing (the
+    others at the footprint's width)."""
 
     def decorate(function: Planner) -> Planner:
         _REGISTRY[name] = function
         _OPTIONS[name] = options
         if convex_only:
             _CONVEX_ONLY.add(name)
+        if spacing:
+            _SPACED.add(name)
         return function
 
     return decorate
@@ -81,6 +87,11 @@ def check_options(name: str, given: dict) -> None:
 
 def needs_convex(name: str) -> bool:
     return name in _CONVEX_ONLY
+
+
+def takes_spacing(name: str) -> bool:
+    """Whether the planner ``name`` flies its lines at a spacing it is given."""
+    return name in _SPACED
 
 
 def available() -> list[str]:

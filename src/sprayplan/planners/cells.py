@@ -54,7 +54,7 @@ from ..geometry.sweep import SweepFrame, even_offsets
 from ..geometry.tour import Variant, order_tasks
 from ..vehicle.flight import Vehicle, flight_time
 from .base import PlanRequest, Route
-from .common import pick_route
+from .common import pick_route, spacing_share
 
 DIRECTIONS = 4
 """Dominant edge directions of the region tried for the decomposition (and for each cell)."""
@@ -65,15 +65,21 @@ RING_ENTRY_SEPARATION_M = 0.5
 @dataclass(frozen=True, eq=False)
 class Regions:
     """``F``, ``S`` and ``I`` (see the module's text) in the plane where the footprint is a
-    circle of ``radius``."""
+    circle of ``radius``, for lines at most ``spacing`` apart (``2 radius`` at the widest)."""
 
     free: BaseGeometry
     spray: BaseGeometry
     inner: BaseGeometry
     radius: float
+    spacing: float
 
 
-def regions(field: BaseGeometry, target: BaseGeometry, radius: float) -> Regions:
+def regions(
+    field: BaseGeometry, target: BaseGeometry, radius: float, spacing: float | None = None
+) -> Regions:
+    """The regions of ``field`` and its ``target`` for a footprint of ``radius`` and lines
+    ``spacing`` apart (default ``2 radius``): ``I`` is ``S`` eroded by half the spacing."""
+    spacing = 2.0 * radius if spacing is None else spacing
     free = erode(field, radius)
     spray = erode(target, radius)
     if not target.equals(field):
@@ -84,7 +90,7 @@ def regions(field: BaseGeometry, target: BaseGeometry, radius: float) -> Regions
         except shapely.errors.GEOSException:  # GEOS cannot node them in floating point
             inside = shapely.intersection(spray, free, grid_size=OVERLAY_GRID_M)
         spray = shapely.union_all(polygons_of(inside))
-    return Regions(free, spray, erode(spray, radius), radius)
+    return Regions(free, spray, erode(spray, spacing / 2.0), radius, spacing)
 
 
 def dominant_directions(region: BaseGeometry, count: int = DIRECTIONS) -> list[float]:
@@ -107,9 +113,11 @@ def dominant_directions(region: BaseGeometry, count: int = DIRECTIONS) -> list[f
     return [exact[k][1] for k in ranked[:count]] if ranked else [0.0]
 
 
-def strip_segments(cell: BaseGeometry, angle: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """The fewest evenly spaced covering segments of ``cell`` in direction ``angle``: ends
-    ``(L, 2)`` at low and high ``u``.
+def strip_segments(
+    cell: BaseGeometry, angle: float, radius: float, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The fewest evenly spaced covering segments of ``cell`` in direction ``angle``, at
+    most ``spacing`` apart: ends ``(L, 2)`` at low and high ``u``.
 
     Strip ``k`` (``|v - c_k| <= spacing / 2``) is covered by the segment ``[u0, u1]`` on
     ``v = c_k`` when every point ``q`` of the cell in it has ``u0 - h <= u_q <= u1 + h``,
@@ -118,7 +126,7 @@ def strip_segments(cell: BaseGeometry, angle: float, radius: float) -> tuple[np.
     frame = SweepFrame((0.0, 0.0), angle)
     uv_cell = shapely.transform(cell, frame.to_frame)
     v = shapely.get_coordinates(uv_cell)[:, 1]
-    offsets = even_offsets(float(v.min()), float(v.max()), 2.0 * radius)
+    offsets = even_offsets(float(v.min()), float(v.max()), spacing)
     half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
     u_min, _, u_max, _ = uv_cell.bounds
     strips = [box(u_min - 1.0, c - half - 1e-9, u_max + 1.0, c + half + 1e-9) for c in offsets]
@@ -157,19 +165,21 @@ class Cell:
         return float(np.linalg.norm(self.hi - self.lo, axis=1).sum())
 
 
-def _cell(polygon: Polygon, angle: float, radius: float) -> Cell:
-    return Cell(polygon, angle, *strip_segments(polygon, angle, radius))
+def _cell(polygon: Polygon, angle: float, radius: float, spacing: float) -> Cell:
+    return Cell(polygon, angle, *strip_segments(polygon, angle, radius, spacing))
 
 
-def _best_cell(polygon: Polygon, angles: list[float], radius: float, known: float | None = None) -> Cell:
+def _best_cell(
+    polygon: Polygon, angles: list[float], radius: float, spacing: float, known: float | None = None
+) -> Cell:
     """The cell swept in its best direction: fewest lines, then least line length, among the
     directions it is monotone in (``known``: one it is known to be monotone in, as a cell of
     a decomposition in that direction is, whatever its micrometre wiggles)."""
     xy = shapely.get_coordinates(polygon)
-    counts = [_line_count(xy, a, radius) for a in angles]
+    counts = [_line_count(xy, a, spacing) for a in angles]
     for count in sorted(set(counts)):  # the line count needs only the cell's width
         options = [
-            _cell(polygon, a, radius)
+            _cell(polygon, a, radius, spacing)
             for a, c in zip(angles, counts, strict=True)
             if c == count and (a == known or is_monotone(polygon, a))
         ]
@@ -178,10 +188,10 @@ def _best_cell(polygon: Polygon, angles: list[float], radius: float, known: floa
     raise ValueError("the cell is monotone in none of the directions")
 
 
-def _line_count(xy: np.ndarray, angle: float, radius: float) -> int:
+def _line_count(xy: np.ndarray, angle: float, spacing: float) -> int:
     """Lines :func:`strip_segments` gives a cell of vertices ``xy`` in direction ``angle``."""
     v = SweepFrame((0.0, 0.0), angle).to_frame(xy)[:, 1]
-    return len(even_offsets(float(v.min()), float(v.max()), 2.0 * radius))
+    return len(even_offsets(float(v.min()), float(v.max()), spacing))
 
 
 def _touching(a: Polygon, b: Polygon) -> float:
@@ -191,13 +201,16 @@ def _touching(a: Polygon, b: Polygon) -> float:
     return float(shapely.intersection(a.boundary, b.boundary).length)
 
 
-def cells_of(inner: BaseGeometry, angle: float, angles: list[float], radius: float) -> list[Cell]:
+def cells_of(
+    inner: BaseGeometry, angle: float, angles: list[float], radius: float, spacing: float | None = None
+) -> list[Cell]:
     """Monotone cells of ``inner`` for the decomposition direction ``angle``, each swept in
     its best direction of ``angles``; two touching cells are merged, longest contact first,
     while their union is monotone in some direction of ``angles`` and needs no more lines
     than the two apart."""
     order = [angle, *[a for a in angles if a != angle]]
-    cells = [_best_cell(p, order, radius, angle) for p in monotone_cells(inner, angle)]
+    spacing = 2.0 * radius if spacing is None else spacing
+    cells = [_best_cell(p, order, radius, spacing, angle) for p in monotone_cells(inner, angle)]
     contact = {
         (i, j): _touching(cells[i].polygon, cells[j].polygon)
         for i in range(len(cells))
@@ -215,7 +228,7 @@ def cells_of(inner: BaseGeometry, angle: float, angles: list[float], radius: flo
             if not isinstance(union, Polygon) or not any(is_monotone(union, a) for a in order):
                 contact[(i, j)] = 0.0
                 continue
-            merged = _best_cell(union, order, radius)
+            merged = _best_cell(union, order, radius, spacing)
             if merged.lines > cells[i].lines + cells[j].lines:
                 contact[(i, j)] = 0.0
                 continue
@@ -453,7 +466,7 @@ def cells_routes(reg: Regions, links: Links, start, end, angles: list[float] | N
     core = shapely.buffer(reg.spray, -1e-7, quad_segs=1)  # cut ends stay strictly inside
     shapely.prepare(core)
     for angle in angles:
-        cells = cells_of(reg.inner, angle, angles, reg.radius) if not reg.inner.is_empty else []
+        cells = cells_of(reg.inner, angle, angles, reg.radius, reg.spacing) if not reg.inner.is_empty else []
         cells = [piece for c in cells for piece in _lines_inside(c, core, reg.radius)]
         swept = [cell_task(c, links) for c in cells if c.lines]
         groups = [np.vstack([t.entries, t.exits]) for t in swept]
@@ -529,7 +542,7 @@ def _line_pieces(
     uv = shapely.transform(reg.inner, frame.to_frame)
     v = shapely.get_coordinates(uv)[:, 1]
     radius = reg.radius
-    offsets = even_offsets(float(v.min()), float(v.max()), 2.0 * radius)
+    offsets = even_offsets(float(v.min()), float(v.max()), reg.spacing)
     half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
     u_min, _, u_max, _ = uv.bounds
     result = []
@@ -542,8 +555,10 @@ def _line_pieces(
             u1, u0 = float((points[:, 0] - reach).max()), float((points[:, 0] + reach).min())
             a, b = frame.from_frame(np.array([[min(u0, u1), c], [max(u0, u1), c]]))
             segment = LineString([a, b]) if np.hypot(*(b - a)) > 1e-9 else Point(a)
-            for part in _parts_inside(segment, inside):
-                line.append(part)
+            for a_end, b_end in _parts_inside(segment, inside):
+                # ``inside`` is S grown by a hair, and S may stick out of F by as much: an end
+                # 1e-7 m outside F can be joined to nothing
+                line.append((_inside_point(reg.free, a_end), _inside_point(reg.free, b_end)))
         line.sort(key=lambda ab: float(frame.to_frame(ab[0])[0]))
         if line:
             result.append(line)
@@ -632,6 +647,7 @@ def _pieces_of(reg: Regions) -> list[Regions]:
                 shapely.union_all(sprays),
                 shapely.union_all(inners) if inners else Polygon(),
                 reg.radius,
+                reg.spacing,
             )
         )
     return pieces
@@ -688,11 +704,12 @@ def plan_general(request: PlanRequest, design: str = "best", arc_tolerance: floa
     if not (math.isfinite(arc_tolerance) and arc_tolerance >= 0):
         raise InputError(f"arc tolerance must be a number of metres >= 0, got {arc_tolerance!r}")
     footprint = request.footprint or GroundFootprint.circle(request.radius)
+    share = spacing_share(request, footprint)
     best = None
     for plane in _planes(request, footprint):
         field = apply(plane.to_plane, request.field.polygon)
         target = apply(plane.to_plane, request.field.target)
-        pieces = _pieces_of(regions(field, target, plane.radius))
+        pieces = _pieces_of(regions(field, target, plane.radius, 2.0 * share * plane.radius))
         if not pieces:
             continue
         s, e = apply_points(plane.to_plane, np.vstack([request.start, request.end]))

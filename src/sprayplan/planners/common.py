@@ -2,13 +2,44 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+from ..geometry.footprint import GroundFootprint
 from ..geometry.polyline import path_length
 from ..vehicle.flight import turn_cost
+from .base import PlanRequest
+
+NARROWEST_SHARE = 0.1
+"""The closest lines may be: a tenth of the footprint's width (closer only wastes liquid)."""
+
+
+def spacing_share(request: PlanRequest, footprint: GroundFootprint) -> float:
+    """The line spacing asked for, as a share of the footprint's width across the lines
+    (``2 r``; an ellipse's long axis, which the planner holds across them): 1 when none was
+    asked. Refuses spacings wider than the footprint, which would leave strips dry."""
+    if request.spacing is None:
+        return 1.0
+    width = 2.0 * max(footprint.semi_x, footprint.semi_y)
+    spacing = float(request.spacing)
+    if not math.isfinite(spacing) or spacing <= 0:
+        raise InputError(f"line spacing must be a positive number of metres, got {request.spacing!r}")
+    share = spacing / width
+    if share > 1.0 + 1e-9:
+        raise InputError(
+            f"line spacing {spacing:g} m is wider than the footprint ({width:.3f} m across the "
+            "lines): strips between them would stay dry; give at most the footprint's width"
+        )
+    if share < NARROWEST_SHARE:
+        raise InputError(
+            f"line spacing {spacing:g} m is under a tenth of the footprint's width ({width:.3f} m); "
+            f"give a spacing of at least {NARROWEST_SHARE * width:.3f} m"
+        )
+    return min(share, 1.0)
 
 
 @dataclass(frozen=True)

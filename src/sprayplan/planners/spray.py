@@ -57,7 +57,7 @@ from ..geometry.sweep import SweepFrame, even_counts, even_covering_lines, front
 from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_time
 from .base import PlanRequest, Route, register
 from .cells import ARC_TOLERANCE_M, plan_general
-from .common import TIME_TOLERANCE, Pass, passes, pick_route, sweep_variants
+from .common import TIME_TOLERANCE, Pass, passes, pick_route, spacing_share, sweep_variants
 from .paper import ShortestFrontierRoute
 
 COMPLETIONS = ("ring", "dry-walk")
@@ -93,12 +93,15 @@ class Regions:
     m2: np.ndarray
 
 
-def _regions(field: Polygon | Field, radius: float) -> Regions:
-    """``M'`` and ``M''`` of a polygon (or of a :class:`Field`, whose erosions are cached)."""
+def _regions(field: Polygon | Field, radius: float, spacing: float) -> Regions:
+    """``M'`` and ``M''`` of a polygon (or of a :class:`Field`, whose erosions are cached)
+    for lines ``spacing`` m apart: ``M''`` is ``M`` eroded by ``r + spacing / 2`` (``2 r``
+    at the widest spacing), what the ring's half strip leaves to the lines."""
+    inner = radius + spacing / 2.0
     if isinstance(field, Field):
-        m1, m2 = field.eroded_ring(radius), field.eroded_ring(2.0 * radius)
+        m1, m2 = field.eroded_ring(radius), field.eroded_ring(inner)
     else:
-        m1, m2 = convex_ring(erode(field, radius)), convex_ring(erode(field, 2.0 * radius))
+        m1, m2 = convex_ring(erode(field, radius)), convex_ring(erode(field, inner))
     field = field.polygon if isinstance(field, Field) else field
     return Regions(field, m1, Ring(m1), m2 if len(m2) >= 3 else np.empty((0, 2)))
 
@@ -120,10 +123,12 @@ def _unique_angles(angles: list[float]) -> list[float]:
     return result
 
 
-def interior_lines(m2: np.ndarray, angle: float, radius: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Evenly spaced covering segments over ``M''`` in direction ``angle``: their ends
-    ``(L, 2)`` at low and high ``u``, and the spacing (m)."""
-    lo, hi, _, spacing = even_covering_lines(m2, np.array([angle]), radius)
+def interior_lines(
+    m2: np.ndarray, angle: float, radius: float, max_spacing: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Evenly spaced covering segments over ``M''`` in direction ``angle``, at most
+    ``max_spacing`` m apart: their ends ``(L, 2)`` at low and high ``u``, and the spacing (m)."""
+    lo, hi, _, spacing = even_covering_lines(m2, np.array([angle]), radius, max_spacing)
     return lo, hi, float(spacing[0])
 
 
@@ -231,7 +236,9 @@ def _details(lines: int, angle: float | None, spacing: float | None, ring_first:
     return details if spacing is None else dict(details, spacing=spacing)
 
 
-def ring_routes(regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float):
+def ring_routes(
+    regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float, max_spacing: float
+):
     """Every ring-and-lines route: ``(points, spray, altitudes, details)`` in the plane."""
     ring = regions.ring
     if len(regions.m2) == 0:
@@ -243,7 +250,7 @@ def ring_routes(regions: Regions, angles: list[float], s, e, detours, levels: Le
             )
         return
     for angle in angles:
-        lo, hi, spacing = interior_lines(regions.m2, angle, radius)
+        lo, hi, spacing = interior_lines(regions.m2, angle, radius, max_spacing)
         for reverse, first_forward in sweep_variants():
             lines = passes(lo, hi, reverse, first_forward)
             for ring_first in (True, False):
@@ -255,15 +262,16 @@ def ring_routes(regions: Regions, angles: list[float], s, e, detours, levels: Le
 
 
 def line_direction_estimates(
-    m2: np.ndarray, angles: np.ndarray, radius: float, vehicle: Vehicle
+    m2: np.ndarray, angles: np.ndarray, max_spacing: float, vehicle: Vehicle
 ) -> np.ndarray:
     """Closed-form estimate (s) of flying the interior lines over ``M''`` in each direction
     ``angles`` (rad): ``L`` lines spread over the width ``w`` across the direction (the
-    fewest at spacing ``<= 2 r``), their total length about ``area / (w / L)``, each line a
-    run from rest to rest, each join a short run between two stops with a half turn of yaw."""
+    fewest at spacing ``<= max_spacing``), their total length about ``area / (w / L)``, each
+    line a run from rest to rest, each join a short run between two stops with a half turn
+    of yaw."""
     low, high = extents(m2, np.asarray(angles, float) + math.pi / 2.0)
     width = np.maximum(high - low, 1e-12)
-    lines = even_counts(width, 2.0 * radius)
+    lines = even_counts(width, max_spacing)
     spacing = width / lines
     area = abs(signed_area(m2))
     along = area / spacing / vehicle.speed + lines * vehicle.speed / vehicle.acceleration
@@ -272,15 +280,15 @@ def line_direction_estimates(
 
 
 def promising_directions(
-    m2: np.ndarray, ring_vertices: int, angles: list[float], radius: float, vehicle: Vehicle
+    m2: np.ndarray, ring_vertices: int, angles: list[float], max_spacing: float, vehicle: Vehicle
 ) -> list[float]:
     """The line directions (rad) of lowest estimated time worth timing exactly (see
     :data:`EXACT_POINTS`), in their given order."""
-    route_points = 16 * (ring_vertices + 4 + 2 * math.ceil(float(np.ptp(m2, axis=0).max()) / radius))
+    route_points = 16 * (ring_vertices + 4 + 4 * math.ceil(float(np.ptp(m2, axis=0).max()) / max_spacing))
     count = max(2, min(EXACT_DIRECTIONS, EXACT_POINTS // route_points))
     if len(angles) <= count:
         return angles
-    estimate = line_direction_estimates(m2, np.asarray(angles), radius, vehicle)
+    estimate = line_direction_estimates(m2, np.asarray(angles), max_spacing, vehicle)
     keep = np.sort(np.argsort(estimate, kind="stable")[:count])
     return [angles[k] for k in keep]
 
@@ -317,7 +325,7 @@ class TimedRoutes:
 
 
 def timed_ring_routes(
-    regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float
+    regions: Regions, angles: list[float], s, e, plane: Plane, vehicle, altitude: float, max_spacing: float
 ) -> TimedRoutes:
     """Every ring-and-lines route over ``angles`` laid out and timed at once; the routes are
     those of :func:`ring_routes` without corner passes, their times :func:`flight_time`'s.
@@ -328,7 +336,9 @@ def timed_ring_routes(
     direction, ring direction (counter-clockwise first), ring first then last, sweep variant
     (as :func:`~.common.sweep_variants`)."""
     ring = regions.ring
-    lo, hi, counts, spacing = even_covering_lines(regions.m2, np.asarray(angles, float), plane.radius)
+    lo, hi, counts, spacing = even_covering_lines(
+        regions.m2, np.asarray(angles, float), plane.radius, max_spacing
+    )
     total = len(lo)
     # the lines in flight order, per direction and variant: entry and exit of each
     block = np.repeat(counts, 4)  # (direction, variant) blocks of lines
@@ -385,7 +395,9 @@ def timed_ring_routes(
     )
 
 
-def dry_walk_routes(regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float):
+def dry_walk_routes(
+    regions: Regions, angles: list[float], s, e, detours, levels: Levels, radius: float, max_spacing: float
+):
     """The paper's sweep, then the unflown frontier stretches: ``(points, spray, altitudes,
     details)`` in the plane."""
     ring = regions.ring
@@ -394,7 +406,7 @@ def dry_walk_routes(regions: Regions, angles: list[float], s, e, detours, levels
     for angle in angles:
         frame = SweepFrame((0.0, 0.0), angle)
         v = frame.to_frame(m1)[:, 1]
-        offsets = float(v.min()) + spaced_offsets(float(v.max() - v.min()), 2.0 * radius)
+        offsets = float(v.min()) + spaced_offsets(float(v.max() - v.min()), max_spacing)
         if len(offsets) == 0:
             continue
         swept = True
@@ -420,7 +432,7 @@ def dry_walk_routes(regions: Regions, angles: list[float], s, e, detours, levels
                     )
     if not swept:  # no line fits: the frontier alone covers the eroded field
         thin = Regions(regions.field, m1, ring, np.empty((0, 2)))
-        yield from ring_routes(thin, angles, s, e, detours, levels, radius)
+        yield from ring_routes(thin, angles, s, e, detours, levels, radius, max_spacing)
 
 
 def _joins_flown(ring: Ring, body: np.ndarray) -> list[tuple[float, float]]:
@@ -497,7 +509,11 @@ def _plane(footprint: GroundFootprint, line_angle: float) -> Plane:
     return Plane(t, np.linalg.inv(t), oriented.inscribed_radius, oriented.heading)
 
 
-@register("spray", options=("completion", "corner_altitude", "corner_min_area", "design", "arc_tolerance"))
+@register(
+    "spray",
+    options=("completion", "corner_altitude", "corner_min_area", "design", "arc_tolerance"),
+    spacing=True,
+)
 def plan_spray(request: PlanRequest) -> Route:
     """Complete, safe and short coverage (see the module's text); fields that are not convex
     or have holes or no-spray zones go to :func:`.cells.plan_general`."""
@@ -530,9 +546,10 @@ def plan_spray(request: PlanRequest) -> Route:
         )
     field = request.field.polygon
     routes = ring_routes if completion == "ring" else dry_walk_routes
+    share = spacing_share(request, footprint)
 
     if footprint.is_circle:
-        regions = _regions(request.field, footprint.semi_x)
+        regions = _regions(request.field, footprint.semi_x, 2.0 * share * footprint.semi_x)
         angles = _unique_angles(_edge_angles(regions.m1) + _edge_angles(regions.m2))
         groups = [(_plane(footprint, 0.0), regions, angles)]
     else:
@@ -542,7 +559,7 @@ def plan_spray(request: PlanRequest) -> Route:
         for angle in _unique_angles(edge_angles + uniform):
             plane = _plane(footprint, angle)
             mapped = apply(plane.to_plane, field)
-            regions = _regions(mapped, plane.radius)
+            regions = _regions(mapped, plane.radius, 2.0 * share * plane.radius)
             if len(regions.m1) < 3:
                 continue
             d = plane.to_plane @ np.array([math.cos(angle), math.sin(angle)])
@@ -557,6 +574,7 @@ def plan_spray(request: PlanRequest) -> Route:
     first_vertex = request.field.vertices[0]
     candidates = []
     for plane, regions, angles in groups:
+        max_spacing = 2.0 * share * plane.radius  # in the plane
         s = apply_points(plane.to_plane, request.start.reshape(1, 2))[0]
         e = apply_points(plane.to_plane, request.end.reshape(1, 2))[0]
         if request.start_is_default or request.end_is_default:
@@ -570,12 +588,14 @@ def plan_spray(request: PlanRequest) -> Route:
             area_scale = abs(np.linalg.det(plane.from_plane))
             detours = corner_detours(regions, plane.radius, corner_radius, min_area / area_scale)
         # the paper's own route structure bounds the length: never fly further than it
-        bounded = completion == "ring" and plane.heading is None and not detours
+        bounded = completion == "ring" and plane.heading is None and not detours and share == 1.0
         frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e) if bounded else None
         longest = frontier.length * (1.0 + 1e-12) if frontier else math.inf
         if completion == "ring" and not detours and len(regions.m2):
-            chosen = promising_directions(regions.m2, len(regions.m1), angles, plane.radius, request.vehicle)
-            timed = timed_ring_routes(regions, chosen, s, e, plane, request.vehicle, request.altitude)
+            chosen = promising_directions(regions.m2, len(regions.m1), angles, max_spacing, request.vehicle)
+            timed = timed_ring_routes(
+                regions, chosen, s, e, plane, request.vehicle, request.altitude, max_spacing
+            )
             allowed = timed.lengths <= longest
             if allowed.any():
                 # only routes this close to the fastest can be picked (see pick_route)
@@ -584,7 +604,7 @@ def plan_spray(request: PlanRequest) -> Route:
                     candidates.append((float(timed.times[k]), float(timed.lengths[k]), (timed, k, plane)))
         else:
             for points, spray, altitudes, details in routes(
-                regions, angles, s, e, detours, levels, plane.radius
+                regions, angles, s, e, detours, levels, plane.radius, max_spacing
             ):
                 real = apply_points(plane.from_plane, points)
                 nominal = np.where(np.isnan(altitudes), request.altitude, altitudes)
@@ -631,7 +651,7 @@ def _real_angle(plane: Plane, angle: float) -> float:
     return math.atan2(d[1], d[0]) % math.pi
 
 
-@register("pieces", options=("arc_tolerance",))
+@register("pieces", options=("arc_tolerance",), spacing=True)
 def plan_pieces(request: PlanRequest) -> Route:
     """The simpler alternative for any field: headland rings, then lines of one direction
     across the whole field, their pieces flown in sweep order (see :mod:`.cells`)."""

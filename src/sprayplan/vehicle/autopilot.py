@@ -445,9 +445,11 @@ def fly(
             after = time - (leg.start + leg.profile.duration)
             bump = after > 0
             shape = after[bump] / OVERSHOOT_SETTLE_S * np.exp(1.0 - after[bump] / OVERSHOOT_SETTLE_S)
-            position[bump, :2] += np.outer(
-                overshoot * shape, leg.direction[:2] / max(np.hypot(*leg.direction[:2]), 1e-12)
-            )
+            unit = leg.direction[:2] / max(np.hypot(*leg.direction[:2]), 1e-12)
+            # onto the corner, never past it: where the next leg runs on the same way (a
+            # final stop before landing on the corner) the settling tail would carry it beyond
+            short = (plan.waypoints[corner] - position[bump, :2]) @ unit
+            position[bump, :2] += np.outer(np.minimum(overshoot * shape, np.maximum(short, 0.0)), unit)
     rising = time < reached[0]
     lift = np.clip(time[rising] - model.takeoff_delay, 0.0, None)
     position[rising, 2] = climb.at(lift)[0] if climb.length > 1e-3 else 0.0

@@ -1,7 +1,9 @@
 """Tank and battery: cut a plan into sorties that come back to refill and resume.
 
 Walking the route, liquid is used on sprayed legs (an application rate in L/ha over the
-footprint's width across the leg, or a fixed flow in L/min while the pump runs) and flight
+plan's line spacing, to which a pump proportional to ground speed is set, or over the
+footprint's width across the leg for a plan without one; or a fixed flow in L/min while the
+pump runs) and flight
 time on every leg: ArduCopter's, as the autopilot model calibrated on SITL times it
 (:func:`~sprayplan.vehicle.autopilot.mission_time`), take-off and landing included, holding
 where the default mission holds (:func:`~sprayplan.vehicle.holds.needed_holds`, 1 s). A sortie ends
@@ -25,7 +27,7 @@ from shapely.geometry import Point
 from ..core.plan import Plan
 from ..errors import InputError
 from ..geometry.coverage import excursion, spray_runs, sprayed_region
-from ..geometry.footprint import GroundFootprint, erode
+from ..geometry.footprint import erode
 from ..geometry.paths import ShortestPaths
 from ..geometry.polyline import path_length
 from .autopilot import AutopilotModel, mission_path, mission_time, schedule
@@ -82,8 +84,13 @@ class Sortie:
     route_to: float
 
 
-def _swath_widths(points: np.ndarray, footprint: GroundFootprint) -> np.ndarray:
-    """Width (m) of the footprint across each segment (twice its support across it)."""
+def _swath_widths(points: np.ndarray, plan: Plan) -> np.ndarray:
+    """Width (m) over which each segment delivers the application rate: the plan's line
+    spacing (the pump releases the same litres per metre on every leg), else the
+    footprint's width across the segment (twice its support across it)."""
+    if plan.spacing is not None:
+        return np.full(len(points) - 1, float(plan.spacing))
+    footprint = plan.footprint
     d = np.diff(points, axis=0)
     length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
     normal = np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]
@@ -146,7 +153,7 @@ def _setting(plan: Plan, resources: Resources, vehicle: Vehicle, refill: np.ndar
     reached = schedule(path.points, path.altitudes, vehicle.speed, path.holds, model).reached[path.last_of()]
     times = np.diff(reached)
     if resources.rate is not None:
-        liquid = lengths * _swath_widths(points, plan.footprint) * spray * resources.rate / M2_PER_HA
+        liquid = lengths * _swath_widths(points, plan) * spray * resources.rate / M2_PER_HA
     elif resources.flow is not None:
         liquid = times * spray * resources.flow / 60.0
     else:
@@ -218,7 +225,7 @@ def _usage(
     timing = schedule(path.points, path.altitudes, setting.vehicle.speed, path.holds, setting.model)
     if resources.rate is not None:
         lengths = np.hypot(*np.diff(points, axis=0).T)
-        widths = _swath_widths(points, plan.footprint)
+        widths = _swath_widths(points, plan)
         liquid = float((lengths * widths * spray).sum()) * resources.rate / M2_PER_HA
     elif resources.flow is not None:
         liquid = float((np.diff(timing.reached) * path.spray).sum()) * resources.flow / 60.0
@@ -370,8 +377,10 @@ def split(
         deadhead = sum(
             _deadhead(setting, a, b, k == 0, k == len(pieces) - 1) for k, (a, b) in enumerate(pieces)
         )
+        # the plan's own sense unless the other saves a sortie or dead-head flying (more
+        # than a millimetre: the same path reversed sums its legs in another order)
         key = (len(pieces), deadhead)
-        if best is None or key < best[0]:
+        if best is None or key[0] < best[0][0] or (key[0] == best[0][0] and deadhead < best[0][1] - 1e-3):
             best = (key, setting, pieces)
     _, setting, pieces = best
     return tuple(_sortie(setting, a, b, k == 0, k == len(pieces) - 1) for k, (a, b) in enumerate(pieces))

@@ -251,9 +251,10 @@ def _plan(request_body: dict, read_settings: SettingsReader) -> Planned:
 
 def _answer(planned: Planned, flown: bool = True) -> dict:
     """The page's answer; without ``flown`` (while a vertex is dragged) the ArduCopter
-    model's flight, nine tenths of the time, is left for the answer when the drag ends."""
+    model's flight, nine tenths of the time, and the dose are left for the answer when the
+    drag ends."""
     result, settings = planned.plan, planned.settings
-    figures = evaluate(result)
+    figures = evaluate(result, dose=flown)
     report = None
     if flown and not result.hover:
         report = flown_report(result, settings.options, settings.spray_speed_min)

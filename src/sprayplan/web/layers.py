@@ -144,7 +144,14 @@ def autopilot_parameters(plan: Plan, report: FlownReport | None, firmware: str) 
 
 def figures_table(figures: Figures, report: FlownReport | None, plan: Plan) -> dict:
     """The figures panel: the judge's figures, the ArduCopter model's flight, the liquid."""
-    table = {k: (round(v, 6) if isinstance(v, float) else v) for k, v in figures.as_dict().items()}
+    table = {
+        k: (round(v, 6) if isinstance(v, float) else v) for k, v in figures.as_dict().items() if k != "dose"
+    }
+    table["line_spacing_m"] = plan.spacing
+    if figures.dose is not None:
+        for name in ("cv_reachable", "cv_interior", "under_dosed", "over_dosed"):
+            value = getattr(figures.dose, name)  # NaN where there is no interior: JSON has no NaN
+            table[f"dose_{name}"] = round(value, 6) if math.isfinite(value) else None
     if report is not None:
         table["flown_time_s"] = round(report.figures.flight_time_s, 1)
         table["flown_coverage_reachable"] = round(report.figures.coverage_reachable, 6)
