@@ -258,7 +258,7 @@ def main() -> int:
         return 0
     chosen = cases()
     if args.only:
-        wanted = set(args.only.split(","))
+        wanted = {args.only, *args.only.split(",")}  # a name may hold a comma itself
         chosen = [c for c in chosen if c.name in wanted]
     out = Path(args.out)
     with ProcessPoolExecutor(args.jobs) as pool:

@@ -117,6 +117,13 @@ def main() -> None:
     summary("spray at 2r (the paper's spacing)", run(cases, radius=r, altitude=h, spacing=2 * r), paper)
     summary("spray (ring design, default: effective swath)", run(cases, radius=r, altitude=h), paper)
     summary("spray at 1.7r", run(cases, radius=r, altitude=h, spacing=1.7 * r), paper)
+    for design in ("hybrid", "contour", "best"):
+        summary(f"spray, design={design}", run(cases, radius=r, altitude=h, design=design), paper)
+        summary(
+            f"spray, design={design}, at 2r",
+            run(cases, radius=r, altitude=h, design=design, spacing=2 * r),
+            paper,
+        )
     summary("spray, completion=dry-walk", run(cases, radius=r, altitude=h, completion="dry-walk"), paper)
     for method in ("torres", "choset"):
         summary(method, run(cases, radius=r, altitude=h, method=method), paper)
@@ -141,9 +148,11 @@ def main() -> None:
             f"| {mean('mean_relative'):.3f} | {100 * max(x.off_target_liquid for x in d):.1f} % |"
         )
     bounds = [bound(c.polygon, r) for c in cases]
+    frontier = statistics.fmean(erode(Polygon(c.polygon), r).exterior.length for c in cases)
     print(
         f"\nlower bound on a complete plan: mean {statistics.fmean(bounds):.1f} m = "
-        f"{statistics.fmean(bounds) / paper[0]:.3f} x paper (no complete plan can be shorter)\n"
+        f"{statistics.fmean(bounds) / paper[0]:.3f} x paper (no complete plan can be shorter): "
+        f"the frontier P' {frontier:.1f} m, the interior {statistics.fmean(bounds) - frontier:.1f} m\n"
     )
 
     b = h / r**2

@@ -169,6 +169,17 @@ def test_random_fields_with_holes_are_covered_without_leaving_the_free_region(po
         assert inside.covers(LineString(mission.waypoints))
 
 
+@settings(deadline=None, max_examples=20)
+@given(fields_with_holes(), st.floats(1.0, 3.0), st.floats(0.5, 1.0))
+def test_fields_with_holes_at_any_spacing_are_covered_inside_the_free_region(polygon, radius, share):
+    plan = sprayplan.plan(polygon, radius=radius, spacing=2.0 * radius * share)
+    figures = _judge(plan)
+    assert figures.coverage_reachable >= 0.995, (polygon.wkt, radius, share)
+    free = erode(Field.from_local(polygon).polygon, radius)
+    for mission in plan.missions:
+        assert free.buffer(EXCURSION_LIMIT_M).covers(LineString(mission.waypoints))
+
+
 @settings(deadline=None, max_examples=30)
 @given(fields_with_holes(), st.floats(-0.3, 0.3))
 def test_random_fields_with_holes_and_a_no_spray_strip_are_planned(polygon, where):

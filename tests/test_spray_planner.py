@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
 
@@ -33,6 +33,19 @@ def test_spray_stays_inside_eroded_field_and_covers_reachable(case):
     figures = evaluate(plan)
     assert figures.coverage_reachable >= 0.999, (polygon.wkt, radius)
     assert figures.off_target_area_m2 <= 1e-6 * polygon.area
+
+
+@given(fields_and_radii(max_lines=40), st.floats(0.5, 1.0))
+def test_any_spacing_stays_inside_and_covers(case, share):
+    # lines closer than the footprint's width: still inside M', still complete, and the
+    # lines at most that far apart
+    polygon, radius = case
+    plan = sprayplan.plan(polygon, radius=radius, spacing=2.0 * radius * share)
+    assert excursion(plan.waypoints, erode(polygon, radius)) <= 1e-6, (polygon.wkt, radius, share)
+    figures = evaluate(plan)
+    assert figures.coverage_reachable >= 0.999, (polygon.wkt, radius, share)
+    if plan.details.get("spacing") is not None:
+        assert plan.details["spacing"] <= plan.spacing * (1 + 1e-9)
 
 
 @given(fields_and_radii(max_lines=60))
@@ -91,13 +104,31 @@ def test_line_ends_stop_short_of_the_ring(spacing):
     plan = sprayplan.plan(field, radius=2.0, method="spray", spacing=spacing)
     xs = plan.waypoints[:, 0]
     interior = xs[(xs > 2.0 + 1e-6) & (xs < 58.0 - 1e-6)]
-    # strips w wide: a line may end sqrt(r^2 - (w/2)^2) short of M'' (x = r + s/2 from the
-    # edges) and still wet the strip's corners
+    # lines spread over M eroded by r + s/2, in strips w wide; each need only wet its strip of
+    # M'' = erode(M, 2r) (the ring wets the rest): it may end sqrt(r^2 - (w/2)^2) short of
+    # M'' (x = 2r from the edges) and still wet the strip's corners
     inset = 2.0 + spacing / 2.0
     width = 31.0 - 2.0 * inset
     strip = width / math.ceil(width / spacing - 1e-9)
     short = math.sqrt(2.0**2 - (strip / 2.0) ** 2)
-    assert np.any(np.isclose(interior, inset + short)) and np.any(np.isclose(interior, 60.0 - inset - short))
+    assert np.any(np.isclose(interior, 4.0 + short)) and np.any(np.isclose(interior, 56.0 - short))
+    assert interior.min() >= 2.0 and interior.max() <= 58.0  # inside M'
+
+
+def test_close_lines_on_a_small_triangle_stay_inside_the_eroded_field():
+    # found by the property run: lines 0.625 x 2r apart were cut to cover the wider region
+    # they are spread over, and one ended 0.59 m outside M'
+    polygon = Polygon(
+        [
+            (-7.119308704115304, -6.209080528299721),
+            (-1.2981552471038746, 7.7909194717002785),
+            (6.636858633948053, 1.3105478258630796),
+        ]
+    )
+    radius = 2.215462059081616
+    plan = sprayplan.plan(polygon, radius=radius, spacing=2.0 * radius * 0.625)
+    assert excursion(plan.waypoints, erode(polygon, radius)) <= 1e-6
+    assert evaluate(plan).coverage_reachable >= 0.999
 
 
 def test_a_spacing_wider_than_the_footprint_is_refused():
@@ -262,3 +293,35 @@ def test_of_equally_long_routes_the_faster_is_flown():
     assert pick_route([(50.0, mirror, "slow"), (49.7, 100.0 * (1 + 3e-15), "fast")])[2] == "fast"
     assert pick_route([(50.0, 99.0, "short"), (49.7, 100.0, "long")])[2] == "short"
     assert pick_route([(60.0, 99.0, "short but slow"), (49.7, 100.0, "long")])[2] == "long"
+
+
+@pytest.mark.parametrize("design", ["contour", "hybrid", "best"])
+@settings(max_examples=25)
+@given(case=fields_and_radii(max_lines=30), share=st.sampled_from([1.0, 0.85]))
+def test_ring_designs_stay_inside_cover_and_are_never_longer_than_paper(design, case, share):
+    polygon, radius = case
+    plan = sprayplan.plan(polygon, radius=radius, design=design, spacing=2.0 * radius * share)
+    assert excursion(plan.waypoints, erode(polygon, radius)) <= 1e-6, (polygon.wkt, radius, design)
+    figures = evaluate(plan)
+    assert figures.coverage_reachable >= 0.999, (polygon.wkt, radius, design)
+    assert figures.off_target_area_m2 <= 1e-6 * polygon.area
+    if share == 1.0:
+        paper = evaluate(sprayplan.plan(polygon, radius=radius, method="paper"))
+        assert figures.path_length_m <= paper.path_length_m * (1 + 1e-9)
+
+
+def test_contour_rings_cover_sharp_corners_and_shorten_a_round_field():
+    triangle = Polygon([(0, 0), (60, 0), (22, 45)])
+    sharp = sprayplan.plan(triangle, radius=2.5, spacing=5.0, design="contour")
+    assert sharp.details["design"] == "contour" and sharp.details["rings"] >= 3
+    # the steps in from the 37 deg corner are 1.3 r, not 2 r: nothing between the rings stays dry
+    assert evaluate(sharp).coverage_reachable >= 0.9999
+    pentagon = Polygon(
+        [(30 * math.cos(2 * math.pi * k / 5), 30 * math.sin(2 * math.pi * k / 5)) for k in range(5)]
+    )
+    contour = sprayplan.plan(pentagon, radius=2.5, spacing=5.0, design="contour")
+    ring = sprayplan.plan(pentagon, radius=2.5, spacing=5.0)
+    assert evaluate(contour).path_length_m < 0.95 * evaluate(ring).path_length_m
+    assert evaluate(contour).coverage_reachable >= 0.9999
+    with pytest.raises(sprayplan.InputError, match="design on a convex field"):
+        sprayplan.plan(triangle, radius=2.5, design="cells")

@@ -10,6 +10,9 @@ FORMAT_FILES = {
     "fen": "mission.fen",
     "kml": "plan.kml",
     "png": "plan.png",
+    "dose": "dose.png",
 }
-"""Each output format a batch can write, and its file in the field's folder."""
+"""Each output format a batch can write, and its file in the field's folder; ``dose`` also
+fills the summary's ``dose_cv`` (the dose of the planned paths: a raster per field, so it is
+asked for, not done by default)."""
 DEFAULT_FORMATS = ("geojson", "waypoints", "plan", "png")

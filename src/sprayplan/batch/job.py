@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib.metadata import version
 from pathlib import Path
 
@@ -21,6 +21,7 @@ from ..core.field import Field
 from ..core.plan import Plan
 from ..errors import SprayplanError
 from ..evaluate import evaluate
+from ..evaluate.dose import dose_figures, plan_dose
 from ..io.export import flights, write_outputs
 from ..vehicle.autopilot import AutopilotModel, mission_time
 from ..vehicle.mission import MissionOptions, mission_holds
@@ -50,8 +51,9 @@ COLUMNS = (
 ArduCopter model's time of every mission (take-off and landing included), ``planned_time_s``
 the planning model's; ``liquid_l`` is known when a tank and rate are given; ``excursion_m``
 is the path's largest excursion outside the field eroded by the footprint (0 for a safe
-plan); ``spacing_m`` is the line spacing and ``dose_cv`` the coefficient of variation of the
-planned paths' dose over the reachable target (:mod:`sprayplan.evaluate.dose`)."""
+plan); ``spacing_m`` is the line spacing and ``dose_cv`` (with the ``dose`` format) the
+coefficient of variation of the planned paths' dose over the reachable target
+(:mod:`sprayplan.evaluate.dose`)."""
 
 
 @dataclass(frozen=True)
@@ -135,15 +137,19 @@ def failed(job: FieldJob, message: str) -> FieldOutcome:
     )
 
 
-def _render(result: Plan, job: FieldJob, figures) -> dict[str, bytes]:
+def _render(result: Plan, job: FieldJob, figures, dose) -> dict[str, bytes]:
     with tempfile.TemporaryDirectory(prefix="sprayplan-") as tmp:
         folder = Path(tmp)
-        outputs = [folder / FORMAT_FILES[f] for f in job.formats if f != "png"]
+        outputs = [folder / FORMAT_FILES[f] for f in job.formats if f not in ("png", "dose")]
         written = write_outputs(result, outputs, job.options, figures)
         if "png" in job.formats:
             from ..plots.plans import save_result_png
 
             written.append(save_result_png(result, folder / FORMAT_FILES["png"]))
+        if dose is not None:
+            from ..plots.dose import save_dose_png
+
+            written.append(save_dose_png(result, dose, figures.dose, folder / FORMAT_FILES["dose"]))
         return {path.name: path.read_bytes() for path in written}
 
 
@@ -163,8 +169,11 @@ def plan_job(job: FieldJob) -> FieldOutcome:
         return failed(job, job.error or "the field could not be read")
     try:
         result = plan(job.field, **job.keywords)
-        figures = evaluate(result, dose=True)
-        files = _render(result, job, figures)
+        figures, dose = evaluate(result), None
+        if "dose" in job.formats and not result.hover:
+            dose = plan_dose(result)
+            figures = replace(figures, dose=dose_figures(result, dose))
+        files = _render(result, job, figures, dose)
         time_s = None if result.hover else _flown_time(result, job.options)
     except SprayplanError as exc:
         return failed(job, str(exc))

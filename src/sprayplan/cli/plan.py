@@ -131,6 +131,13 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--completion", choices=["ring", "dry-walk"], help="spray: how the frontier is covered")
     p.add_argument(
+        "--design",
+        choices=["ring", "hybrid", "contour", "best", "cells", "pieces"],
+        help="spray: on a convex field the headland ring and lines (default), inner rings then lines "
+        "(hybrid), rings as far in as they fit (contour), or the fastest of them (best); on any "
+        "other field the fastest (best, default) of cells and pieces",
+    )
+    p.add_argument(
         "--spacing",
         type=float,
         metavar="M",
@@ -160,8 +167,12 @@ def planner_options(args: argparse.Namespace) -> dict:
         options["corner_altitude"] = args.corner_altitude
     if getattr(args, "completion", None) is not None:
         options["completion"] = args.completion
+    if getattr(args, "design", None) is not None:
+        options["design"] = args.design
     if options and args.method != "spray":
-        raise InputError(f"--corner-altitude and --completion belong to method 'spray', not {args.method!r}")
+        raise InputError(
+            f"--corner-altitude, --completion and --design belong to method 'spray', not {args.method!r}"
+        )
     if getattr(args, "arc_tolerance", None) is not None:
         if args.method not in ("spray", "pieces"):
             raise InputError(f"--arc-tolerance belongs to methods 'spray' and 'pieces', not {args.method!r}")

@@ -248,11 +248,17 @@ SPAN_BATCH = 1_000_000
 
 
 def even_covering_lines(
-    ring: np.ndarray, angles: np.ndarray, radius: float, max_spacing: float | None = None
+    ring: np.ndarray,
+    angles: np.ndarray,
+    radius: float,
+    max_spacing: float | None = None,
+    cover: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For each direction ``angles[a]`` (rad), the fewest lines at a spacing of at most
     ``max_spacing`` (default ``2 radius``, the widest a disc of ``radius`` covers) spread
-    evenly across the convex ``ring`` (as :func:`even_offsets`), each
+    evenly across the convex ``ring`` (as :func:`even_offsets`), each cut to the shortest
+    segment whose swept disc covers its strip of the convex ``cover`` (default ``ring``:
+    what the lines must wet, where they are placed over a wider ring), each
     cut to the shortest segment whose swept disc covers its strip: their ends at low and high
     ``u`` (ENU, ``(T, 2)`` each, direction after direction), the number of lines per
     direction and the spacing (m) per direction."""
@@ -261,13 +267,15 @@ def even_covering_lines(
     axes = np.stack([np.column_stack([c, s]), np.column_stack([-s, c])], axis=1)  # (A, 2, 2)
     uv = np.asarray(ring, float) @ axes.transpose(0, 2, 1)  # (A, n, 2): each SweepFrame's to_frame
     v_min, v_max = uv[..., 1].min(axis=1), uv[..., 1].max(axis=1)
+    if cover is not None:
+        uv = np.asarray(cover, float) @ axes.transpose(0, 2, 1)
     span = v_max - v_min
     counts = even_counts(span, 2.0 * radius if max_spacing is None else max_spacing)
     spacing = span / counts  # offsets as even_offsets places them, for every direction
     direction, k = owners_and_places(counts)
     offsets = v_min[direction] + (k + 0.5) * spacing[direction]
     u0, u1 = np.empty(len(offsets)), np.empty(len(offsets))
-    rows_at_once = max(1, SPAN_BATCH // max(len(ring), 1))
+    rows_at_once = max(1, SPAN_BATCH // max(uv.shape[1], 1))
     for first in range(0, len(offsets), rows_at_once):
         part = slice(first, first + rows_at_once)
         u0[part], u1[part] = _covering_spans(

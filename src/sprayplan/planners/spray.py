@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import shapely
@@ -58,9 +59,17 @@ from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_ti
 from .base import PlanRequest, Route, register
 from .cells import ARC_TOLERANCE_M, plan_general
 from .common import TIME_TOLERANCE, Pass, passes, pick_route, spacing_share, sweep_variants
+from .contours import ContourRoutes, contour_routes
 from .paper import ShortestFrontierRoute
 
 COMPLETIONS = ("ring", "dry-walk")
+CONVEX_DESIGNS = ("ring", "hybrid", "contour", "best")
+"""On a convex field: the headland ring and lines (the default), inner rings then lines
+(:mod:`.contours`), as many rings as fit, or every one of them, the fastest flown. The
+contour designs plan three to five times as long for a path 1 % shorter on the paper's
+polygons at r = 2.5 m (none is the fastest at 5 m), so they are asked for."""
+CONTOUR_DIRECTIONS = 1
+"""Line directions tried for what the contour and hybrid designs' rings leave."""
 UNIFORM_ELLIPSE_ANGLES = 24  # candidate headings for an elliptical footprint, plus the field's edges
 EXACT_DIRECTIONS = 12
 EXACT_POINTS = 60_000
@@ -85,25 +94,32 @@ class Plane:
 
 @dataclass(frozen=True, eq=False)
 class Regions:
-    """Field, ``M'`` (ring) and ``M''`` in the circle plane."""
+    """Field, ``M'`` (ring), the lines' region ``m2`` and what they must wet, ``M''``
+    (``cover``), in the circle plane; no lines (both empty) where ``M''`` is empty."""
 
     field: Polygon
     m1: np.ndarray
     ring: Ring
     m2: np.ndarray
+    cover: np.ndarray
 
 
 def _regions(field: Polygon | Field, radius: float, spacing: float) -> Regions:
     """``M'`` and ``M''`` of a polygon (or of a :class:`Field`, whose erosions are cached)
-    for lines ``spacing`` m apart: ``M''`` is ``M`` eroded by ``r + spacing / 2`` (``2 r``
-    at the widest spacing), what the ring's half strip leaves to the lines."""
+    for lines ``spacing`` m apart. The ring wets ``M'`` to a depth ``r``; the lines must
+    wet the rest, ``M'' = erode(M, 2 r)``, but are spread over ``M`` eroded by ``r +
+    spacing / 2`` (the same at the widest spacing ``2 r``), so that the first lies a spacing
+    from the ring; their ends are cut to what ``M''`` needs, which keeps them in ``M'``."""
     inner = radius + spacing / 2.0
     if isinstance(field, Field):
-        m1, m2 = field.eroded_ring(radius), field.eroded_ring(inner)
+        m1, m2, cover = field.eroded_ring(radius), field.eroded_ring(inner), field.eroded_ring(2.0 * radius)
     else:
         m1, m2 = convex_ring(erode(field, radius)), convex_ring(erode(field, inner))
+        cover = convex_ring(erode(field, 2.0 * radius))
     field = field.polygon if isinstance(field, Field) else field
-    return Regions(field, m1, Ring(m1), m2 if len(m2) >= 3 else np.empty((0, 2)))
+    if len(cover) < 3 or len(m2) < 3:
+        return Regions(field, m1, Ring(m1), np.empty((0, 2)), np.empty((0, 2)))
+    return Regions(field, m1, Ring(m1), m2, cover)
 
 
 def _edge_angles(ring: np.ndarray) -> list[float]:
@@ -124,11 +140,14 @@ def _unique_angles(angles: list[float]) -> list[float]:
 
 
 def interior_lines(
-    m2: np.ndarray, angle: float, radius: float, max_spacing: float
+    regions: Regions, angle: float, radius: float, max_spacing: float
 ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Evenly spaced covering segments over ``M''`` in direction ``angle``, at most
-    ``max_spacing`` m apart: their ends ``(L, 2)`` at low and high ``u``, and the spacing (m)."""
-    lo, hi, _, spacing = even_covering_lines(m2, np.array([angle]), radius, max_spacing)
+    """Evenly spaced segments over the lines' region in direction ``angle``, at most
+    ``max_spacing`` m apart, covering ``M''``: their ends ``(L, 2)`` at low and high ``u``,
+    and the spacing (m)."""
+    lo, hi, _, spacing = even_covering_lines(
+        regions.m2, np.array([angle]), radius, max_spacing, regions.cover
+    )
     return lo, hi, float(spacing[0])
 
 
@@ -250,7 +269,7 @@ def ring_routes(
             )
         return
     for angle in angles:
-        lo, hi, spacing = interior_lines(regions.m2, angle, radius, max_spacing)
+        lo, hi, spacing = interior_lines(regions, angle, radius, max_spacing)
         for reverse, first_forward in sweep_variants():
             lines = passes(lo, hi, reverse, first_forward)
             for ring_first in (True, False):
@@ -337,7 +356,7 @@ def timed_ring_routes(
     (as :func:`~.common.sweep_variants`)."""
     ring = regions.ring
     lo, hi, counts, spacing = even_covering_lines(
-        regions.m2, np.asarray(angles, float), plane.radius, max_spacing
+        regions.m2, np.asarray(angles, float), plane.radius, max_spacing, regions.cover
     )
     total = len(lo)
     # the lines in flight order, per direction and variant: entry and exit of each
@@ -431,7 +450,7 @@ def dry_walk_routes(
                         {"lines": len(offsets), "direction": angle, "ring_first": False},
                     )
     if not swept:  # no line fits: the frontier alone covers the eroded field
-        thin = Regions(regions.field, m1, ring, np.empty((0, 2)))
+        thin = Regions(regions.field, m1, ring, np.empty((0, 2)), np.empty((0, 2)))
         yield from ring_routes(thin, angles, s, e, detours, levels, radius, max_spacing)
 
 
@@ -547,6 +566,13 @@ def plan_spray(request: PlanRequest) -> Route:
     field = request.field.polygon
     routes = ring_routes if completion == "ring" else dry_walk_routes
     share = spacing_share(request, footprint)
+    design = str(options.pop("design", "ring"))
+    if design not in CONVEX_DESIGNS:
+        raise InputError(
+            f"design on a convex field must be one of {', '.join(CONVEX_DESIGNS)}, got {design!r}"
+        )
+    if design != "ring" and (completion != "ring" or corner_altitude is not None):
+        raise InputError(f"design {design} flies the ring completion without corner finishing")
 
     if footprint.is_circle:
         regions = _regions(request.field, footprint.semi_x, 2.0 * share * footprint.semi_x)
@@ -591,7 +617,12 @@ def plan_spray(request: PlanRequest) -> Route:
         bounded = completion == "ring" and plane.heading is None and not detours and share == 1.0
         frontier = ShortestFrontierRoute(regions.m1, plane.radius, s, e) if bounded else None
         longest = frontier.length * (1.0 + 1e-12) if frontier else math.inf
-        if completion == "ring" and not detours and len(regions.m2):
+        ring_wanted = design in ("ring", "best")
+        if design in ("hybrid", "contour"):
+            found = _contour_candidates(request, regions, plane, angles, s, e, max_spacing, math.inf, design)
+            candidates += found
+            ring_wanted = not found  # no inner ring fits: the headland ring and lines
+        if ring_wanted and completion == "ring" and not detours and len(regions.m2):
             chosen = promising_directions(regions.m2, len(regions.m1), angles, max_spacing, request.vehicle)
             timed = timed_ring_routes(
                 regions, chosen, s, e, plane, request.vehicle, request.altitude, max_spacing
@@ -602,7 +633,7 @@ def plan_spray(request: PlanRequest) -> Route:
                 near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
                 for k in np.flatnonzero(near).tolist():
                     candidates.append((float(timed.times[k]), float(timed.lengths[k]), (timed, k, plane)))
-        else:
+        elif ring_wanted:
             for points, spray, altitudes, details in routes(
                 regions, angles, s, e, detours, levels, plane.radius, max_spacing
             ):
@@ -612,6 +643,11 @@ def plan_spray(request: PlanRequest) -> Route:
                 candidates.append(
                     (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
                 )
+        if design == "best":
+            fastest = min((c[0] for c in candidates), default=math.inf)
+            candidates += _contour_candidates(
+                request, regions, plane, angles, s, e, max_spacing, fastest, design
+            )
         if frontier is not None:
             candidates = [c for c in candidates if c[1] <= longest]
             fastest = min((c[0] for c in candidates), default=math.inf)
@@ -625,7 +661,11 @@ def plan_spray(request: PlanRequest) -> Route:
     payload = pick_route(candidates)[2]
     if isinstance(payload[0], TimedRoutes):
         timed, k, plane = payload
-        payload = (*timed.route(k), plane, 0)
+        payload = (*timed.route(k), plane, 0)  # laid out on the ground already
+    elif isinstance(payload[0], ContourRoutes):
+        contours, k, plane = payload
+        points, spray, altitudes, details = contours.route(k)
+        payload = (apply_points(plane.from_plane, points), spray, altitudes, details, plane, 0)
     real, spray, altitudes, details, plane, corners = payload
     if not request.start_is_default:
         real[0] = request.start  # exact despite the round trip through the plane
@@ -644,6 +684,43 @@ def plan_spray(request: PlanRequest) -> Route:
             None if details["direction"] is None else _real_angle(plane, details["direction"])
         )
     return Route(real, spray, (), details, altitudes, flown)
+
+
+def _contour_candidates(
+    request: PlanRequest,
+    regions: Regions,
+    plane: Plane,
+    angles: list[float],
+    s: np.ndarray,
+    e: np.ndarray,
+    max_spacing: float,
+    fastest: float,
+    design: str,
+) -> list[tuple]:
+    """The hybrid and contour routes (:mod:`.contours`) within :data:`TIME_TOLERANCE` of the
+    fastest of them and of ``fastest`` (s, a route already found), as candidates."""
+    vertical = flight_time(np.zeros((2, 2)), request.vehicle, request.altitude).total
+    keep = partial(_best_directions, vehicle=request.vehicle, spacing=max_spacing)
+    budget = fastest * (1.0 + TIME_TOLERANCE) - vertical  # on the ground: less take-off and landing
+    contours = contour_routes(
+        regions.m1, plane.radius, max_spacing, angles, s, e, keep, request.vehicle, budget, design
+    )
+    if contours is None:
+        return []
+    owner = np.repeat(np.arange(len(contours.size)), contours.size)
+    real = apply_points(plane.from_plane, contours.points)
+    times, lengths = flight_times(real, owner, request.vehicle, request.altitude)
+    near = times <= min(times.min(), fastest) * (1.0 + TIME_TOLERANCE)
+    return [(float(times[k]), float(lengths[k]), (contours, k, plane)) for k in np.flatnonzero(near).tolist()]
+
+
+def _best_directions(
+    region: np.ndarray, angles: list[float], vehicle: Vehicle, spacing: float
+) -> list[float]:
+    """The :data:`CONTOUR_DIRECTIONS` line directions of lowest estimated time over ``region``."""
+    estimate = line_direction_estimates(region, np.asarray(angles), spacing, vehicle)
+    keep = np.sort(np.argsort(estimate, kind="stable")[:CONTOUR_DIRECTIONS])
+    return [angles[k] for k in keep]
 
 
 def _real_angle(plane: Plane, angle: float) -> float:

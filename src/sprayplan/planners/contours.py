@@ -1,0 +1,212 @@
+"""Contour rings on a convex field: rings inside the headland ring, then lines over what
+they leave (ENU metres in the plane where the footprint is a circle of radius ``r``).
+
+The headland ring runs on ``M'``'s frontier. Ring ``j`` runs on ``M'`` offset inwards by
+the sum of the steps before it, each step at most the line spacing ``s``: a ring wets a
+band ``r`` wide either side, so two rings ``d`` apart wet all between them along their
+edges when ``d <= 2 r``; at a corner of interior angle ``a`` the point on the bisector
+between the two rings' vertices is at most ``r`` from one of them only when
+``d <= r (1 + sin(a / 2))``, so each step is the smaller of ``s`` and that for the sharpest
+corner of the ring it steps in from. Inside the last ring, what its band does not reach,
+``erode(last, r)``, is swept by lines (spread over ``erode(last, s / 2)``, as the spray
+planner spreads its lines inside the headland ring), unless nothing is left.
+
+A route flies the rings from the outside in and then the lines, or the lines and then the
+rings from the inside out, each ring once round from where the last one was left (its
+point nearest), the steps between rings and the legs to and from the lines with the
+sprayer off. ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the
+*contour* design.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.polyline import cyclic_next, cyclic_previous, drop_zero_segments, signed_area
+from ..geometry.region import convex_offset
+from ..geometry.ring import Ring
+from ..geometry.sweep import even_covering_lines
+from ..vehicle.flight import Vehicle, flight_times
+from .common import passes, sweep_variants
+
+HYBRID_RINGS = (1, 2)
+"""Inner ring counts tried for the hybrid design, besides as many as fit (the contour design)."""
+MAX_RING_POINTS = 20_000
+"""Most vertices the contour design's rings may hold together (a large field of many edges
+would otherwise give routes too long to time)."""
+
+
+def corner_step(ring: np.ndarray, radius: float) -> float:
+    """The widest step inwards (m) from the convex counter-clockwise ``ring`` whose offset
+    ring leaves no point between them farther than ``radius`` from both, at its sharpest
+    corner: ``r (1 + sin(a / 2))``."""
+    before = ring - cyclic_previous(ring)
+    after = cyclic_next(ring) - ring
+    turn = np.arctan2(
+        before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0], np.einsum("ij,ij->i", before, after)
+    )
+    sharpest = math.pi - float(np.max(np.abs(turn)))  # interior angle
+    return radius * (1.0 + math.sin(sharpest / 2.0))
+
+
+def inner_rings(m1: np.ndarray, radius: float, spacing: float, most: int | None = None) -> list[np.ndarray]:
+    """Rings inside ``m1`` (``M'``'s frontier), each at most ``spacing`` and at most
+    :func:`corner_step` inside the last, while one fits (``most`` at most)."""
+    rings = []
+    outer = np.asarray(m1, float)
+    tiny = 1e-9 * max(float(np.ptp(outer, axis=0).max()), 1.0) ** 2
+    while most is None or len(rings) < most:
+        step = min(spacing, corner_step(outer, radius))
+        inner = convex_offset(outer, step)
+        # edges that vanish on the way in merge corners into a sharper one: its angle bounds
+        # the step too
+        for _ in range(8):
+            if len(inner) < 3 or corner_step(inner, radius) >= step * (1.0 - 1e-9):
+                break
+            step = corner_step(inner, radius)
+            inner = convex_offset(outer, step)
+        if len(inner) < 3 or abs(signed_area(inner)) <= tiny:
+            break
+        rings.append(inner)
+        outer = inner
+    return rings
+
+
+def _lines(last: np.ndarray, radius: float, spacing: float, angle: float):
+    """The lines over what the ring ``last`` leaves, in direction ``angle``: ends at low and
+    high ``u``, or ``None`` when its band reaches everything inside it."""
+    cover = convex_offset(last, radius)
+    place = convex_offset(last, spacing / 2.0)
+    if len(cover) < 3 or len(place) < 3:
+        return None
+    lo, hi, _, _ = even_covering_lines(place, np.array([angle]), radius, spacing, cover)
+    return lo, hi
+
+
+def _ring_blocks(rings: list[Ring], here: np.ndarray) -> dict[bool, tuple[np.ndarray, np.ndarray]]:
+    """Each ring once round, entered at its point nearest where the path is (``here``, then
+    each ring's entry), for both ring directions (``ccw`` keys): points ``(m, 2)`` from the
+    first entry, and ``sprayed[i]`` for the step from point ``i`` to the next (``(m,)``;
+    the step onto the next ring, and onto what follows the last, off)."""
+    entries = []
+    for ring in rings:
+        here = ring.nearest(here)
+        entries.append(here)
+        here = here[1]
+    blocks = {}
+    for ccw in (True, False):
+        points, sprayed = [], []
+        for ring, (s_entry, entry) in zip(rings, entries, strict=True):
+            loop = np.vstack([entry, ring.walk(s_entry, None, ccw), entry])
+            points.append(loop)
+            sprayed.append(np.append(np.ones(len(loop) - 1, bool), False))
+        blocks[ccw] = (np.concatenate(points), np.concatenate(sprayed))
+    return blocks
+
+
+@dataclass(frozen=True, eq=False)
+class ContourRoutes:
+    """Hybrid and contour routes laid out one after another in the plane: route ``k`` is
+    ``points[first[k] : first[k] + size[k]]``, the sprayer on the step from point ``i`` to
+    the next where ``sprayed[i]``; ``details[k]`` is what a plan reports of it."""
+
+    points: np.ndarray
+    sprayed: np.ndarray
+    first: np.ndarray
+    size: np.ndarray
+    details: list[dict]
+
+    def route(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Route ``k``: ``(points, spray, altitudes, details)``, zero-length steps removed."""
+        a, b = int(self.first[k]), int(self.first[k] + self.size[k])
+        points, spray, altitudes = drop_zero_segments(
+            self.points[a:b], self.sprayed[a : b - 1], np.full(b - a, np.nan)
+        )
+        return points, spray, altitudes, dict(self.details[k])
+
+
+def rings_time(rings: list[np.ndarray], vehicle: Vehicle) -> np.ndarray:
+    """Least flight time (s) of the first ``j + 1`` rings, for each ``j``: each flown once
+    round from a vertex, on the ground (a route enters a ring anywhere, which splits an
+    edge and can only add a stop)."""
+    loops = np.concatenate([np.vstack([ring, ring[:1]]) for ring in rings])
+    owner = np.repeat(np.arange(len(rings)), [len(ring) + 1 for ring in rings])
+    times, _ = flight_times(loops, owner, vehicle, 0.0)
+    return np.cumsum(times)
+
+
+def contour_routes(
+    m1: np.ndarray,
+    radius: float,
+    spacing: float,
+    angles: list[float],
+    s: np.ndarray,
+    e: np.ndarray,
+    rank: Callable[[np.ndarray, list[float]], list[float]],
+    vehicle: Vehicle,
+    budget: float = math.inf,
+    design: str = "best",
+) -> ContourRoutes | None:
+    """Every hybrid and contour route (``None`` when none is left): the rings from the
+    outside in then the lines, or the lines then the rings from the inside out, either way
+    round; the lines inside the last ring in the directions of ``angles`` that ``rank(region,
+    angles)`` keeps for that region, each of the four ways through them. Ring counts whose
+    rings alone take longer than ``budget`` seconds on the ground (a route to beat) are
+    left out; ``design`` keeps the ``hybrid`` counts, the ``contour`` one, or both (``best``)."""
+    every = inner_rings(m1, radius, spacing)
+    hybrid = {k for k in HYBRID_RINGS if k < len(every)} if design in ("hybrid", "best") else set()
+    contour = {len(every)} if design in ("contour", "best") else set()
+    counts = sorted((hybrid | contour) - {0})
+    if sum(len(r) for r in every) > MAX_RING_POINTS:
+        counts = [k for k in counts if k in HYBRID_RINGS]
+    if counts and math.isfinite(budget):
+        least = rings_time([m1, *every[: max(counts)]], vehicle)
+        counts = [k for k in counts if least[k] <= budget]
+    if not counts:
+        return None
+    start, end = np.reshape(s, (1, 2)), np.reshape(e, (1, 2))
+    pieces, flags, details = [], [], []
+    for k in counts:
+        rings = [Ring(m1), *(Ring(r) for r in every[:k])]
+        last = every[k - 1]
+        place = convex_offset(last, spacing / 2.0)
+        chosen = rank(place, angles) if len(place) >= 3 else angles[:1]
+        sweeps = [(angle, _lines(last, radius, spacing, angle)) for angle in chosen]
+        sweeps = [(a, found) for a, found in sweeps if found is not None] or [(None, None)]
+        inward = _ring_blocks(rings, start[0])
+        outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
+        for angle, found in sweeps:
+            variants = list(sweep_variants()) if found is not None else [(False, True)]
+            for reverse, first_forward in variants:
+                lines = [] if found is None else passes(*found, reverse, first_forward)
+                ends = np.array([p for line in lines for p in (line.entry, line.exit)]).reshape(-1, 2)
+                on_lines = np.arange(len(ends)) < len(ends) - 1  # lines and joins; off the last
+                for first_rings in (True, False):
+                    for ccw in (True, False):
+                        if first_rings:
+                            block, on = inward[ccw]
+                            route, sprayed = [start, block, ends, end], [[False], on, on_lines, [False]]
+                        else:
+                            here = ends[-1] if len(ends) else start[0]
+                            key = tuple(np.round(here, 9))
+                            if key not in outward:
+                                outward[key] = _ring_blocks(rings[::-1], here)
+                            block, on = outward[key][ccw]
+                            route, sprayed = [start, ends, block, end], [[False], on_lines, on, [False]]
+                        pieces.append(np.concatenate(route))
+                        flags.append(np.concatenate(sprayed).astype(bool))
+                        details.append(
+                            {
+                                "lines": len(lines),
+                                "direction": angle,
+                                "rings": k + 1,
+                                "design": "contour" if k == len(every) else "hybrid",
+                                "ring_first": first_rings,
+                            }
+                        )
+    size = np.array([len(p) for p in pieces])
+    return ContourRoutes(np.concatenate(pieces), np.concatenate(flags), np.cumsum(size) - size, size, details)
