@@ -7,7 +7,8 @@ band ``r`` wide either side, so two rings ``d`` apart wet all between them along
 edges when ``d <= 2 r``; at a corner of interior angle ``a`` the point on the bisector
 between the two rings' vertices is at most ``r`` from one of them only when
 ``d <= r (1 + sin(a / 2))``, so each step is the smaller of ``s`` and that for the sharpest
-corner of the ring it steps in from. Inside the last ring, what its band does not reach,
+corner of the rings either side of it (an edge that vanishes on the way in merges two
+corners into a sharper one). Inside the last ring, what its band does not reach,
 ``erode(last, r)``, is swept by lines (spread over ``erode(last, s / 2)``, as the spray
 planner spreads its lines inside the headland ring), unless nothing is left.
 
@@ -53,18 +54,16 @@ def corner_step(ring: np.ndarray, radius: float) -> float:
     return radius * (1.0 + math.sin(sharpest / 2.0))
 
 
-def inner_rings(m1: np.ndarray, radius: float, spacing: float, most: int | None = None) -> list[np.ndarray]:
+def inner_rings(m1: np.ndarray, radius: float, spacing: float) -> list[np.ndarray]:
     """Rings inside ``m1`` (``M'``'s frontier), each at most ``spacing`` and at most
-    :func:`corner_step` inside the last, while one fits (``most`` at most)."""
+    :func:`corner_step` of either ring inside the last, while one fits."""
     rings = []
     outer = np.asarray(m1, float)
     tiny = 1e-9 * max(float(np.ptp(outer, axis=0).max()), 1.0) ** 2
-    while most is None or len(rings) < most:
+    while True:
         step = min(spacing, corner_step(outer, radius))
         inner = convex_offset(outer, step)
-        # edges that vanish on the way in merge corners into a sharper one: its angle bounds
-        # the step too
-        for _ in range(8):
+        for _ in range(8):  # the inner ring's own sharpest corner bounds the step too
             if len(inner) < 3 or corner_step(inner, radius) >= step * (1.0 - 1e-9):
                 break
             step = corner_step(inner, radius)

@@ -9,11 +9,15 @@ closing tour). Here it is flown once, as a closed headland ring, which wets ever
 within ``r`` of the frontier: the band outside ``M'`` and a strip ``r`` deep inside it.
 
 What the ring leaves dry is ``M'' = erode(M, 2 r)``. It is swept by the fewest lines at a
-spacing of at most ``2 r``, spread evenly over its width, each line only as long as its strip
-of ``M''`` needs (:func:`~sprayplan.geometry.sweep.even_covering_lines`), so line ends stop short of the
+spacing of at most ``s`` (``request.spacing``: the sprinkler's effective swath by default,
+at most ``2 r``), spread evenly over ``M`` eroded by ``r + s / 2`` so that the first lies a
+spacing from the ring, each line only as long as its strip of ``M''`` needs
+(:func:`~sprayplan.geometry.sweep.even_covering_lines`), so line ends stop short of the
 ring instead of re-flying it; consecutive lines are joined by straight legs, which stay
 inside ``M'`` because it is convex. Every point of ``open(M, r)`` is either within ``r`` of
 ``M'``'s frontier or in ``M''``, so coverage is complete up to floating point.
+``design="contour"``, ``"hybrid"`` or ``"best"`` adds rings inside the ring
+(:mod:`.contours`).
 
 The route is chosen by the judge's flight-time model of the complete path, take-off and
 landing legs included (the shortest of those within 1 % of the fastest): every line
