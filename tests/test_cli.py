@@ -249,7 +249,8 @@ def test_plan_prints_and_writes_the_dose(tmp_path, court, capsys):
 
 def test_plan_takes_a_spacing_and_refuses_a_wider_one(tmp_path, court, capsys):
     code, text, err = run(capsys, "plan", court, "--radius", "2", "--spacing", "3")
-    assert code == 0, err and "line spacing 3.000 m" in text
+    assert code == 0, err
+    assert "line spacing 3.000 m" in text
     code, _, err = run(capsys, "plan", court, "--radius", "2", "--spacing", "5", "-o", tmp_path / "x.geojson")
     assert code == 2 and "wider than the footprint" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "x.geojson").exists()
@@ -285,7 +286,8 @@ def test_pattern_fit_and_swath(tmp_path, capsys):
     fitted = np.loadtxt(tmp_path / "f.csv", delimiter=",", skiprows=1)
     assert np.trapezoid(fitted[:, 1], fitted[:, 0]) == pytest.approx(1.0, rel=1e-3)
     code, text, err = run(capsys, "pattern", "swath", path, "--png", tmp_path / "cv.png")
-    assert code == 0, err and "effective swath" in text
+    assert code == 0, err
+    assert "effective swath" in text
     swath = float(text.split("effective swath ")[1].split()[0])
     assert 3.0 < swath < 6.0 and (tmp_path / "cv.png").stat().st_size > 1000
     code, text, _ = run(capsys, "pattern", "swath", "--radius", "2.5")
@@ -306,3 +308,11 @@ def test_bad_pattern_files_are_refused_in_one_line(tmp_path, capsys, rows, extra
     action = "swath" if extra else "fit"
     code, _, err = run(capsys, "pattern", action, path, *extra)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_plan_takes_a_design_for_spray_only(court, capsys):
+    code, text, err = run(capsys, "plan", court, "--radius", "2", "--design", "contour")
+    assert code == 0, err
+    assert "reachable coverage              1.0000" in text
+    code, _, err = run(capsys, "plan", court, "--radius", "2", "--design", "contour", "--method", "paper")
+    assert code == 2 and "belong to method 'spray'" in err
