@@ -449,3 +449,25 @@ def test_static_files_are_part_of_the_package():
 
     static = Path(sprayplan.web.__file__).parent / "static"
     assert (static / "index.html").is_file() and (static / "vendor" / "leaflet" / "leaflet.css").is_file()
+
+
+def test_every_setting_of_the_page_is_an_option_of_plan(client):
+    # the settings panel's inputs are read by sprayplan plan's own parser: each name one of its options
+    from sprayplan.cli.serve import settings_parser
+
+    page = client.get("/").text
+    names = set(re.findall(r'<(?:input|select)[^>]*\bname="([^"]+)"', page)) - {"footprint", "file-crs"}
+    options = {a.option_strings[0][2:] for a in settings_parser()._actions if a.option_strings}
+    assert {"spacing", "design"} <= names and names <= options
+
+
+def test_the_page_plans_at_the_spacing_and_design_it_is_given(client):
+    lines = client.post("/api/plan", json=plan_request(fields=(SQUARE,), spacing=4.0))
+    assert lines.status_code == 200, lines.text
+    assert lines.json()["figures"]["line_spacing_m"] == 4.0
+    contour = client.post("/api/plan", json=plan_request(fields=(SQUARE,), design="contour"))
+    assert contour.status_code == 200, contour.text
+    assert contour.json()["figures"]["coverage_reachable"] >= 0.999
+    wide = client.post("/api/plan", json=plan_request(spacing=9.0))
+    assert wide.status_code == 400 and "wider than the footprint" in wide.json()["error"]
+    assert wide.json()["where"] == "settings"
