@@ -143,13 +143,12 @@ def fit_pattern(offsets: np.ndarray, deposit: np.ndarray, samples: int = SAMPLES
             f"sample {row + 1} has a negative deposit ({deposit[row]:g}); deposits are amounts "
             "caught, zero or more (subtract the background before, not after)"
         )
-    unique, inverse = np.unique(offsets, return_inverse=True)
+    unique, mean = mean_by_offset(offsets, deposit)
     if len(unique) < 5:
         raise InputError(
             f"{len(unique)} distinct offset(s) cannot describe a pattern; measure at least 5 "
             "across the swath (a string or cards every 0.1-0.5 m)"
         )
-    mean = np.bincount(inverse, weights=deposit) / np.bincount(inverse)
     if not np.any(mean > 0):
         raise InputError("every deposit is zero: nothing was caught")
     from scipy.interpolate import make_smoothing_spline  # here: scipy is slow to import
@@ -167,6 +166,13 @@ def fit_pattern(offsets: np.ndarray, deposit: np.ndarray, samples: int = SAMPLES
     if len(right):
         smooth[peak + right[0] :] = 0.0
     return LateralPattern(grid, smooth, "measured")
+
+
+def mean_by_offset(offsets: np.ndarray, deposit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct offsets (increasing) and the mean deposit at each (several passes over
+    one string measure each offset more than once)."""
+    unique, inverse = np.unique(offsets, return_inverse=True)
+    return unique, np.bincount(inverse, weights=deposit) / np.bincount(inverse)
 
 
 def overlap_cv(pattern: LateralPattern, spacing: float | np.ndarray, mode: str = MODES[0]) -> np.ndarray:

@@ -24,7 +24,7 @@ spacing. Doses are sampled at the centres of a square raster (ENU metres).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import shapely
@@ -241,8 +241,6 @@ class DoseFigures:
     resolution_m: float
 
     def as_dict(self) -> dict[str, float]:
-        from dataclasses import asdict
-
         return asdict(self)
 
 

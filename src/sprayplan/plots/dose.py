@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 
-from ..core.pattern import LateralPattern, SwathReport
+from ..core.pattern import LateralPattern, SwathReport, mean_by_offset
 from ..core.plan import Plan
 from ..evaluate.dose import OVER, UNDER, DoseFigures, DoseMap
 from ..geometry.footprint import erode
@@ -30,7 +30,7 @@ def save_pattern_png(
     if samples is not None:
         offsets, deposit = samples
         scale = float(
-            np.trapezoid(np.interp(pattern.offsets, *_mean_by_offset(offsets, deposit)), pattern.offsets)
+            np.trapezoid(np.interp(pattern.offsets, *mean_by_offset(offsets, deposit)), pattern.offsets)
         )
         ax.plot(
             offsets, deposit / scale if scale > 0 else deposit, ".", color="#888888", ms=3, label="measured"
@@ -44,11 +44,6 @@ def save_pattern_png(
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return save_figure(fig, path)
-
-
-def _mean_by_offset(offsets: np.ndarray, deposit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    unique, inverse = np.unique(offsets, return_inverse=True)
-    return unique, np.bincount(inverse, weights=deposit) / np.bincount(inverse)
 
 
 def save_swath_png(report: SwathReport, path: str | Path, title: str | None = None) -> Path:
