@@ -47,10 +47,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--radius", type=float, default=5.0)
     parser.add_argument("--seed", type=int, default=2021)
+    parser.add_argument("--design", default="ring", help="the spray planner's design (default ring)")
     args = parser.parse_args()
-    plans = [sprayplan.plan(c.polygon, radius=args.radius) for c in paper_cases(args.seed, 5)]
+    plans = [
+        sprayplan.plan(c.polygon, radius=args.radius, design=args.design) for c in paper_cases(args.seed, 5)
+    ]
     lines = [
-        f"# {len(plans)} random polygons, spray planner, r = {args.radius:g} m, {datetime.date.today()}\n",
+        f"# {len(plans)} random polygons, spray planner (design {args.design}), r = {args.radius:g} m, "
+        f"{datetime.date.today()}\n",
         "| flight | SPRAY_SPEED_MIN | mean reachable coverage | worst | mean field coverage "
         "| mean time (s) |",
         "|---|---:|---:|---:|---:|---:|",
