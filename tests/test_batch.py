@@ -62,7 +62,7 @@ def _rows(out: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def _batch(farm: Path, out: Path, *extra: str) -> list[str]:
+def _batch(farm: Path, out: Path, *extra: str, formats: str = "geojson,waypoints") -> list[str]:
     return [
         "batch",
         str(farm),
@@ -73,7 +73,7 @@ def _batch(farm: Path, out: Path, *extra: str) -> list[str]:
         "--attribute",
         "radius=SWATH_R",
         "--formats",
-        "geojson,waypoints",
+        formats,
         *extra,
     ]
 
@@ -284,43 +284,11 @@ def test_the_dose_format_draws_each_fields_dose_and_fills_its_cv(tmp_path):
     fields = synthetic_farm(3, seed=5, area_ha=(0.05, 0.1), obstacle_share=0.0)
     farm = write_farm(tmp_path / "three.gpkg", fields, {"SWATH_R": [RADIUS] * 3})
     out = tmp_path / "dosed"
-    assert (
-        main(
-            [
-                "batch",
-                str(farm),
-                "--out",
-                str(out),
-                "--radius",
-                str(RADIUS),
-                "--formats",
-                "geojson,dose",
-                "--workers",
-                "1",
-            ]
-        )
-        == 0
-    )
+    assert main(_batch(farm, out, "--workers", "1", formats="geojson,dose")) == 0
     for row in _rows(out):
         assert (out / row["folder"] / "dose.png").stat().st_size > 1000
         assert 0.0 < float(row["dose_cv"]) < 1.0
         assert float(row["spacing_m"]) == pytest.approx(2 * RADIUS * 0.9815, rel=1e-3)
     plain = tmp_path / "plain"
-    assert (
-        main(
-            [
-                "batch",
-                str(farm),
-                "--out",
-                str(plain),
-                "--radius",
-                str(RADIUS),
-                "--formats",
-                "geojson",
-                "--workers",
-                "1",
-            ]
-        )
-        == 0
-    )
+    assert main(_batch(farm, plain, "--workers", "1", formats="geojson")) == 0
     assert all(row["dose_cv"] == "" for row in _rows(plain))

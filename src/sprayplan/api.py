@@ -268,7 +268,7 @@ def _line_spacing(
     """The line spacing (m) a plan is made for, and a note when the pattern's swath had to
     be narrowed to the footprint. The width across the lines is ``2 r``, or an ellipse's
     long axis, which the spray planner holds across them."""
-    width = 2.0 * (radius if footprint is None else max(footprint.semi_x, footprint.semi_y))
+    width = (footprint or GroundFootprint.circle(radius)).long_width
     if not takes_spacing(method):
         if spacing is not None and not math.isclose(float(spacing), 2.0 * radius, rel_tol=1e-9):
             raise InputError(

@@ -21,7 +21,7 @@ from ..core.field import Field
 from ..core.plan import Plan
 from ..errors import SprayplanError
 from ..evaluate import evaluate
-from ..evaluate.dose import dose_figures, plan_dose
+from ..evaluate.dose import planned_dose
 from ..io.export import flights, write_outputs
 from ..vehicle.autopilot import AutopilotModel, mission_time
 from ..vehicle.mission import MissionOptions, mission_holds
@@ -170,9 +170,9 @@ def plan_job(job: FieldJob) -> FieldOutcome:
     try:
         result = plan(job.field, **job.keywords)
         figures, dose = evaluate(result), None
-        if "dose" in job.formats and not result.hover:
-            dose = plan_dose(result)
-            figures = replace(figures, dose=dose_figures(result, dose))
+        if "dose" in job.formats and (found := planned_dose(result)) is not None:
+            dose, dosed = found
+            figures = replace(figures, dose=dosed)
         files = _render(result, job, figures, dose)
         time_s = None if result.hover else _flown_time(result, job.options)
     except SprayplanError as exc:

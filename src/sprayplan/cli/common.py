@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,6 +16,10 @@ from ..core.sprinkler import Paraboloid
 from ..errors import InputError
 from ..evaluate import Figures
 from ..geometry.geodesy import check_latlon
+
+if TYPE_CHECKING:  # the flight model and the dose load when a command judges, not at start-up
+    from ..evaluate.dose import DoseFigures, DoseMap
+    from ..evaluate.flown import FlownReport
 
 
 def latlon(text: str) -> tuple[float, float]:
@@ -192,10 +197,10 @@ class Judged:
     paths), the ArduCopter model's report, and the dose of the model's flight with its map
     (``None`` for a single hover point, which flies nowhere)."""
 
-    figures: object
-    report: object
-    dose: object
-    dose_figures: object
+    figures: Figures
+    report: FlownReport | None
+    dose: DoseMap | None
+    dose_figures: DoseFigures | None
 
 
 def judge(result, options, spray_speed_min: float, resolution: float | None = None) -> Judged:
@@ -212,7 +217,7 @@ def judge(result, options, spray_speed_min: float, resolution: float | None = No
     return Judged(figures, report, dose, dose_figures(result, dose))
 
 
-def format_dose(planned, flown=None) -> str:
+def format_dose(planned: DoseFigures, flown: DoseFigures | None = None) -> str:
     """The dose figures (:class:`~sprayplan.evaluate.dose.DoseFigures`) of the planned path
     and, when given, of the ArduCopter model's flight, side by side."""
     columns = [planned] if flown is None else [planned, flown]

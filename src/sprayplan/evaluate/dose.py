@@ -211,6 +211,15 @@ def track_dose(plan: Plan, tracks: list[Track], resolution: float | None = None)
     return _dose(plan, steps, resolution)
 
 
+def planned_dose(plan: Plan, resolution: float | None = None) -> tuple[DoseMap, DoseFigures] | None:
+    """The dose map of ``plan``'s own paths and its figures; ``None`` for a single hover
+    point, whose pump, proportional to ground speed, sprays nothing."""
+    if plan.hover:
+        return None
+    dose = plan_dose(plan, resolution)
+    return dose, dose_figures(plan, dose)
+
+
 def _dose(plan: Plan, steps, resolution: float | None) -> DoseMap:
     resolution = default_resolution(plan) if resolution is None else float(resolution)
     return deposit(

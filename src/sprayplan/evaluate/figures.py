@@ -34,7 +34,7 @@ from ..geometry.footprint import erode as erode_by
 from ..geometry.footprint import reachable as reachable_by
 from ..geometry.polyline import heading_changes, path_length
 from ..vehicle.flight import Vehicle, flight_time
-from .dose import DoseFigures, dose_figures, plan_dose
+from .dose import DoseFigures, planned_dose
 
 TURN_THRESHOLD_DEG = 10.0
 """A vertex where the heading changes by more than this counts as a turn."""
@@ -180,6 +180,6 @@ def evaluate(plan: Plan, vehicle: Vehicle | None = None, dose: bool = False) -> 
     figures = evaluate_flights(
         flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
     )
-    if dose and not plan.hover:
-        figures = replace(figures, dose=dose_figures(plan, plan_dose(plan)))
+    if dose and (found := planned_dose(plan)) is not None:
+        figures = replace(figures, dose=found[1])
     return figures

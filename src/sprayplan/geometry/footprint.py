@@ -44,6 +44,12 @@ class GroundFootprint:
         return min(self.semi_x, self.semi_y)
 
     @property
+    def long_width(self) -> float:
+        """Width (m) along the long axis: ``2 max(semi_x, semi_y)``, the width across the
+        lines of a planner that holds the long axis across them."""
+        return 2.0 * max(self.semi_x, self.semi_y)
+
+    @property
     def long_axis_angle(self) -> float:
         """Direction (rad) of the ellipse's long axis."""
         return self.heading if self.semi_x >= self.semi_y else self.heading + math.pi / 2.0

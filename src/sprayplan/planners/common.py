@@ -24,7 +24,7 @@ def spacing_share(request: PlanRequest, footprint: GroundFootprint) -> float:
     asked. Refuses spacings wider than the footprint, which would leave strips dry."""
     if request.spacing is None:
         return 1.0
-    width = 2.0 * max(footprint.semi_x, footprint.semi_y)
+    width = footprint.long_width
     spacing = float(request.spacing)
     if not math.isfinite(spacing) or spacing <= 0:
         raise InputError(f"line spacing must be a positive number of metres, got {request.spacing!r}")

@@ -91,11 +91,10 @@ def _ring_blocks(rings: list[Ring], here: np.ndarray) -> dict[bool, tuple[np.nda
     each ring's entry), for both ring directions (``ccw`` keys): points ``(m, 2)`` from the
     first entry, and ``sprayed[i]`` for the step from point ``i`` to the next (``(m,)``;
     the step onto the next ring, and onto what follows the last, off)."""
-    entries = []
+    entries = []  # (arc length, point) where each ring is entered
     for ring in rings:
-        here = ring.nearest(here)
-        entries.append(here)
-        here = here[1]
+        entries.append(ring.nearest(here))
+        here = entries[-1][1]
     blocks = {}
     for ccw in (True, False):
         points, sprayed = [], []

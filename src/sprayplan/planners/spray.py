@@ -309,6 +309,14 @@ def promising_directions(
     :data:`EXACT_POINTS`), in their given order."""
     route_points = 16 * (ring_vertices + 4 + 4 * math.ceil(float(np.ptp(m2, axis=0).max()) / max_spacing))
     count = max(2, min(EXACT_DIRECTIONS, EXACT_POINTS // route_points))
+    return fastest_directions(m2, angles, max_spacing, vehicle, count)
+
+
+def fastest_directions(
+    m2: np.ndarray, angles: list[float], max_spacing: float, vehicle: Vehicle, count: int
+) -> list[float]:
+    """The ``count`` line directions (rad) of ``angles`` of lowest estimated time over the
+    convex ``m2`` (:func:`line_direction_estimates`), in their given order."""
     if len(angles) <= count:
         return angles
     estimate = line_direction_estimates(m2, np.asarray(angles), max_spacing, vehicle)
@@ -704,7 +712,9 @@ def _contour_candidates(
     """The hybrid and contour routes (:mod:`.contours`) within :data:`TIME_TOLERANCE` of the
     fastest of them and of ``fastest`` (s, a route already found), as candidates."""
     vertical = flight_time(np.zeros((2, 2)), request.vehicle, request.altitude).total
-    keep = partial(_best_directions, vehicle=request.vehicle, spacing=max_spacing)
+    keep = partial(
+        fastest_directions, max_spacing=max_spacing, vehicle=request.vehicle, count=CONTOUR_DIRECTIONS
+    )
     budget = fastest * (1.0 + TIME_TOLERANCE) - vertical  # on the ground: less take-off and landing
     contours = contour_routes(
         regions.m1, plane.radius, max_spacing, angles, s, e, keep, request.vehicle, budget, design
@@ -716,15 +726,6 @@ def _contour_candidates(
     times, lengths = flight_times(real, owner, request.vehicle, request.altitude)
     near = times <= min(times.min(), fastest) * (1.0 + TIME_TOLERANCE)
     return [(float(times[k]), float(lengths[k]), (contours, k, plane)) for k in np.flatnonzero(near).tolist()]
-
-
-def _best_directions(
-    region: np.ndarray, angles: list[float], vehicle: Vehicle, spacing: float
-) -> list[float]:
-    """The :data:`CONTOUR_DIRECTIONS` line directions of lowest estimated time over ``region``."""
-    estimate = line_direction_estimates(region, np.asarray(angles), spacing, vehicle)
-    keep = np.sort(np.argsort(estimate, kind="stable")[:CONTOUR_DIRECTIONS])
-    return [angles[k] for k in keep]
 
 
 def _real_angle(plane: Plane, angle: float) -> float:
