@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely import affinity
@@ -15,7 +16,8 @@ from sprayplan.core.pattern import LateralPattern, effective_swath, overlap_cv, 
 from sprayplan.core.plan import Plan
 from sprayplan.core.track import Track
 from sprayplan.evaluate import evaluate
-from sprayplan.evaluate.dose import deposit, dose_figures, plan_dose, track_dose
+from sprayplan.evaluate.dose import DoseMap, deposit, dose_figures, plan_dose, track_dose
+from sprayplan.experiments.fields import star_with_holes
 from sprayplan.geometry.footprint import GroundFootprint
 
 from .conftest import convex_polygons
@@ -52,6 +54,49 @@ def test_the_dose_of_one_pass_integrates_to_the_liquid_sprayed():
     assert landed == pytest.approx(pumped, rel=2e-3)
     figures = dose_figures(plan, dose)
     assert figures.off_target_liquid == 0.0
+
+
+@settings(deadline=None, max_examples=60)
+@given(st.integers(0, 2**32 - 1), st.integers(5, 12), st.floats(0.2, 3.0), st.floats(-3.0, 3.0))
+def test_a_dose_maps_region_mask_holds_the_cells_whose_centre_is_in_the_region(
+    seed, vertices, resolution, shift
+):
+    region = star_with_holes(np.random.default_rng(seed), vertices=vertices, radius=25.0)
+    shape = (math.ceil(60.0 / resolution), math.ceil(60.0 / resolution))
+    dose = DoseMap(-30.0 + shift, -30.0 - shift / 2, resolution, np.zeros(shape), 5.0)
+    x, y = np.meshgrid(*dose.centres)
+    expected = shapely.contains_xy(region, x, y)
+    on_edge = shapely.distance(region.boundary, shapely.points(x, y)) < 1e-9
+    mask = dose.inside(region)
+    assert not np.any((mask != expected) & ~on_edge)
+    assert not dose.inside(Polygon()).any()
+
+
+def test_a_finely_sampled_track_gives_the_dose_of_its_path():
+    # a pass, a half-circle turn of radius 3 m and a pass back, sampled every 2 cm as
+    # telemetry is, against the same path drawn with a vertex every 5 degrees of the turn
+    def path(step_m: float) -> np.ndarray:
+        along = np.linspace(0.0, 40.0, round(40.0 / step_m) + 1)
+        turn = np.linspace(-math.pi / 2, math.pi / 2, max(3, round(3.0 * math.pi / step_m)))
+        return np.vstack(
+            [
+                np.column_stack([5.0 + along, np.full(len(along), 10.0)]),
+                np.column_stack([45.0 + 3.0 * np.cos(turn), 13.0 + 3.0 * np.sin(turn)])[1:-1],
+                np.column_stack([45.0 - along, np.full(len(along), 16.0)]),
+            ]
+        )
+
+    field = box(0, 0, 55, 26)
+    coarse = path(0.2618)  # 36 chords round the turn
+    plan = _plan(field, coarse, np.ones(len(coarse) - 1, bool))
+    fine = path(0.02)
+    time = np.arange(len(fine)) * 0.01
+    track = Track(time, fine, np.full(len(fine), 5.0), np.ones(len(fine), bool))
+    flown, drawn = track_dose(plan, [track], resolution=0.1), plan_dose(plan, resolution=0.1)
+    x, _ = flown.centres
+    straight = x < 40.0  # the turn's own chords differ from the fine samples by millimetres
+    np.testing.assert_allclose(flown.values[:, straight], drawn.values[:, straight], atol=1e-6)
+    assert flown.values.sum() == pytest.approx(drawn.values.sum(), rel=2e-3)
 
 
 def test_a_long_pass_deposits_the_footprints_chord_across_it():

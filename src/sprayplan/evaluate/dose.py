@@ -67,28 +67,35 @@ class DoseMap:
         )
 
     def inside(self, region: BaseGeometry) -> np.ndarray:
-        """Boolean mask of the cells whose centre is in ``region``: each row of centres is
-        cut by the region (GEOS) into the stretches inside it, so the cost grows with the
-        rows, not the cells."""
+        """Boolean mask of the cells whose centre is in ``region`` (polygons, holes and all):
+        an even-odd scanline over the region's edges, each edge crossing the rows of centres
+        between its ends (half-open in ``y``, so a vertex on a row counts once). The cost
+        grows with the edges and the rows they cross, not with the cells."""
         x, y = self.centres
         ny, nx = self.values.shape
-        left, right = x[0] - self.resolution, x[-1] + self.resolution
-        ends = np.stack(
-            [np.column_stack([np.full(ny, left), y]), np.column_stack([np.full(ny, right), y])], axis=1
-        )
-        parts, row = shapely.get_parts(
-            shapely.intersection(shapely.linestrings(ends), region), return_index=True
-        )
-        # a row that only touches the region has a point, one that misses it nothing
-        stretch = (shapely.get_type_id(parts) == 1) & ~shapely.is_empty(parts)
-        low, _, high, _ = shapely.bounds(parts[stretch]).T
-        row = row[stretch]
-        first = np.clip(np.ceil((low - x[0]) / self.resolution - 1e-9), 0, nx).astype(int)
-        last = np.clip(np.floor((high - x[0]) / self.resolution + 1e-9) + 1, 0, nx).astype(int)
-        counts = np.zeros((ny, nx + 1), int)
-        np.add.at(counts, (row, first), 1)
-        np.add.at(counts, (row, last), -1)
-        return np.cumsum(counts, axis=1)[:, :nx] > 0
+        rings = shapely.get_rings(shapely.get_parts(region))
+        coords, ring = shapely.get_coordinates(rings, return_index=True)
+        edge = ring[1:] == ring[:-1]
+        a, b = coords[:-1][edge], coords[1:][edge]
+        low, high = np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])
+        # rows j with low <= y_j < high, y_j = y0 + (j + 1/2) resolution
+        first = np.clip(np.ceil((low - self.y0) / self.resolution - 0.5), 0, ny).astype(int)
+        stop = np.clip(np.ceil((high - self.y0) / self.resolution - 0.5), 0, ny).astype(int)
+        count = np.maximum(stop - first, 0)
+        which = np.repeat(np.arange(len(a)), count)
+        row = np.repeat(first, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        ea, eb = a[which], b[which]
+        crossing = ea[:, 0] + (y[row] - ea[:, 1]) * (eb[:, 0] - ea[:, 0]) / (eb[:, 1] - ea[:, 1])
+        order = np.lexsort((crossing, row))
+        row, crossing = row[order], crossing[order]
+        # a closed ring crosses every row an even number of times: inside between pairs
+        enter, leave, row = crossing[0::2], crossing[1::2], row[0::2]
+        begin = np.clip(np.ceil((enter - self.x0) / self.resolution - 0.5), 0, nx).astype(int)
+        end = np.clip(np.ceil((leave - self.x0) / self.resolution - 0.5), 0, nx).astype(int)
+        marks = np.zeros((ny, nx + 1), int)
+        np.add.at(marks, (row, begin), 1)
+        np.add.at(marks, (row, end), -1)
+        return np.cumsum(marks, axis=1)[:, :nx] > 0
 
     @property
     def extent(self) -> tuple[float, float, float, float]:
@@ -129,6 +136,40 @@ def _segment_dose(
     return inside * density
 
 
+RUN_TOLERANCE_FRACTION = 0.02
+"""A sprayed run's polyline is simplified within this share of the raster cell before its
+legs are laid: a flown track's samples (every few centimetres) become its few straight
+stretches and curves, and the dose moves by far less than a cell's width."""
+
+
+def _sprayed_runs(
+    points: np.ndarray,
+    sprayed: np.ndarray,
+    altitudes: np.ndarray | None,
+    nominal_altitude: float,
+    resolution: float,
+) -> list[tuple[np.ndarray, float]]:
+    """Each maximal run of sprayed steps at one altitude (m) as its polyline (m), simplified
+    within :data:`RUN_TOLERANCE_FRACTION` of ``resolution``. Along a straight stretch the
+    dose of the whole is the sum of its parts' (the pump proportional to ground speed)."""
+    points = np.asarray(points, float)
+    sprayed = np.asarray(sprayed, bool)
+    levels = np.full(len(sprayed), nominal_altitude) if altitudes is None else segment_altitudes(altitudes)
+    steps = np.flatnonzero(sprayed)
+    breaks = np.flatnonzero((np.diff(steps) > 1) | (levels[steps[1:]] != levels[steps[:-1]])) + 1
+    runs = [(int(g[0]), int(g[-1])) for g in np.split(steps, breaks)] if len(steps) else []
+    if not runs:
+        return []
+    chains = [points[a : b + 2] for a, b in runs]
+    lines = shapely.linestrings(
+        np.concatenate(chains), indices=np.repeat(np.arange(len(chains)), [len(c) for c in chains])
+    )
+    simple = shapely.simplify(lines, RUN_TOLERANCE_FRACTION * resolution, preserve_topology=False)
+    return [
+        (shapely.get_coordinates(line), float(levels[a])) for line, (a, _) in zip(simple, runs, strict=True)
+    ]
+
+
 def deposit(
     steps: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]],
     footprint: GroundFootprint,
@@ -157,23 +198,22 @@ def deposit(
     xs = x_min + (np.arange(nx) + 0.5) * resolution
     ys = y_min + (np.arange(ny) + 0.5) * resolution
     for points, sprayed, altitudes in steps:
-        points = np.asarray(points, float)
-        levels = None if altitudes is None else segment_altitudes(altitudes)
-        for k in np.flatnonzero(sprayed):
-            scale = 1.0 if levels is None else math.sqrt(max(levels[k], 1e-6) / nominal_altitude)
+        for run, level in _sprayed_runs(points, sprayed, altitudes, nominal_altitude, resolution):
+            scale = math.sqrt(max(level, 1e-6) / nominal_altitude)
             shape = footprint.scaled(scale)
             shaped = None if pattern is None else pattern.scaled(scale)
             reach = max(shape.semi_x, shape.semi_y) if shaped is None else shaped.half_width
-            # a long diagonal leg's box would hold most of the raster: its pieces' boxes hug it
-            pieces = max(1, math.ceil(float(np.hypot(*(points[k + 1] - points[k]))) / (4.0 * reach)))
-            ends = points[k] + np.linspace(0.0, 1.0, pieces + 1)[:, None] * (points[k + 1] - points[k])
-            for a, b in zip(ends[:-1], ends[1:], strict=True):
-                i0 = max(0, int(math.floor((min(a[0], b[0]) - reach - x_min) / resolution)))
-                i1 = min(nx, int(math.ceil((max(a[0], b[0]) + reach - x_min) / resolution)) + 1)
-                j0 = max(0, int(math.floor((min(a[1], b[1]) - reach - y_min) / resolution)))
-                j1 = min(ny, int(math.ceil((max(a[1], b[1]) + reach - y_min) / resolution)) + 1)
-                if i0 < i1 and j0 < j1:
-                    values[j0:j1, i0:i1] += _segment_dose(xs[i0:i1], ys[j0:j1], a, b, shape, shaped)
+            for start, stop in zip(run[:-1], run[1:], strict=True):
+                # a long diagonal leg's box would hold most of the raster: its pieces' boxes hug it
+                pieces = max(1, math.ceil(float(np.hypot(*(stop - start))) / (4.0 * reach)))
+                ends = start + np.linspace(0.0, 1.0, pieces + 1)[:, None] * (stop - start)
+                for a, b in zip(ends[:-1], ends[1:], strict=True):
+                    i0 = max(0, int(math.floor((min(a[0], b[0]) - reach - x_min) / resolution)))
+                    i1 = min(nx, int(math.ceil((max(a[0], b[0]) + reach - x_min) / resolution)) + 1)
+                    j0 = max(0, int(math.floor((min(a[1], b[1]) - reach - y_min) / resolution)))
+                    j1 = min(ny, int(math.ceil((max(a[1], b[1]) + reach - y_min) / resolution)) + 1)
+                    if i0 < i1 and j0 < j1:
+                        values[j0:j1, i0:i1] += _segment_dose(xs[i0:i1], ys[j0:j1], a, b, shape, shaped)
     return DoseMap(x_min, y_min, resolution, values * spacing, spacing)
 
 
