@@ -41,31 +41,21 @@ def _arc_runs(
     stay at one altitude."""
     turns = _turns(points)
     lengths = np.hypot(*np.diff(points, axis=0).T)
-    n = len(points)
-
-    def arc_vertex(k: int, flag: bool, level: float, sign: float) -> bool:
-        return (
-            ARC_TURN_MIN < abs(turns[k - 1]) <= ARC_TURN_MAX
-            and (sign == 0 or np.sign(turns[k - 1]) == sign)
-            and min(lengths[k - 1], lengths[k]) <= short
-            and spray[k - 1] == flag == spray[k]
-            and altitudes[k - 1] == level == altitudes[k] == altitudes[k + 1]
-        )
-
-    runs = []
-    k = 1
-    while k < n - 1:
-        flag, level = spray[k - 1], altitudes[k]
-        if not arc_vertex(k, flag, level, 0.0):
-            k += 1
-            continue
-        sign = np.sign(turns[k - 1])
-        j = k
-        while j + 1 < n - 1 and arc_vertex(j + 1, flag, level, sign):
-            j += 1
-        runs.append((k, j))
-        k = j + 1
-    return runs
+    # vertex k (1..n-2) joins legs k - 1 and k; consecutive arc vertices share a leg, so
+    # along a run of them the spray flag and the altitude stay one: only the turn's sign
+    # can end a run besides a vertex that is no arc vertex
+    arc = (
+        (np.abs(turns) > ARC_TURN_MIN)
+        & (np.abs(turns) <= ARC_TURN_MAX)
+        & (np.minimum(lengths[:-1], lengths[1:]) <= short)
+        & (spray[:-1] == spray[1:])
+        & (altitudes[:-2] == altitudes[1:-1])
+        & (altitudes[1:-1] == altitudes[2:])
+    )
+    key = np.where(arc, np.sign(turns), 0.0)
+    change = np.flatnonzero(np.diff(key) != 0) + 1
+    bounds = np.concatenate([[0], change, [len(key)]])
+    return [(int(a) + 1, int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if key[a] != 0]
 
 
 def _cross(p: np.ndarray, u: np.ndarray, q: np.ndarray, w: np.ndarray) -> np.ndarray | None:
@@ -78,28 +68,35 @@ def _cross(p: np.ndarray, u: np.ndarray, q: np.ndarray, w: np.ndarray) -> np.nda
 
 
 def _simplified_run(points: np.ndarray, first: int, last: int, tolerance: float, allowed, chain) -> list:
-    """New vertices for the arc chain of interior vertices ``first..last``."""
-    legs = list(range(first - 1, last + 1))  # leg i runs from vertex i to i + 1
-    start = points[first - 1]
+    """New vertices for the arc chain of interior vertices ``first..last``: from each kept
+    leg, the furthest later leg whose line crosses it within ``tolerance`` of ``chain``
+    with the new leg inside ``allowed``, every leg between passing the same tests."""
+    legs = np.arange(first - 1, last + 1)  # leg i runs from vertex i to i + 1
+    starts, directions = points[legs], points[legs + 1] - points[legs]
     vertices = []
     i = 0
-    previous = start
+    previous = points[first - 1]
     while i < len(legs) - 1:
-        best = None
-        for j in range(i + 1, len(legs)):
-            a, b = legs[i], legs[j]
-            cross = _cross(points[a], points[a + 1] - points[a], points[b], points[b + 1] - points[b])
-            if cross is None:
-                break
-            if shapely.distance(shapely.points(cross), chain) > tolerance:
-                break
-            segment = shapely.linestrings([previous, cross])
-            if allowed is not None and not shapely.covers(allowed, segment):
-                break
-            best = (j, cross)
-        if best is None:  # consecutive legs meet at their shared vertex: always acceptable
-            best = (i + 1, points[legs[i] + 1])
-        j, cross = best
+        p, u = starts[i], directions[i]
+        q, w = starts[i + 1 :], directions[i + 1 :]
+        det = u[0] * w[:, 1] - u[1] * w[:, 0]
+        crossing = np.abs(det) >= 1e-12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((q[:, 0] - p[0]) * w[:, 1] - (q[:, 1] - p[1]) * w[:, 0]) / det
+            crosses = p + t[:, None] * u  # parallel legs' rows are not used
+        near = np.zeros(len(q), bool)
+        near[crossing] = shapely.distance(shapely.points(crosses[crossing]), chain) <= tolerance
+        reach = int(np.argmin(near)) if not near.all() else len(near)  # the tests hold up to here
+        if allowed is not None and reach:
+            inside = shapely.covers(
+                allowed,
+                shapely.linestrings(np.stack([np.broadcast_to(previous, (reach, 2)), crosses[:reach]], 1)),
+            )
+            reach = int(np.argmin(inside)) if not inside.all() else reach
+        if reach:
+            j, cross = i + reach, crosses[reach - 1]
+        else:  # consecutive legs meet at their shared vertex: always acceptable
+            j, cross = i + 1, points[legs[i] + 1]
         vertices.append(cross)
         previous = cross
         i = j
@@ -117,11 +114,15 @@ def simplify_arcs(
     allowed_spraying: BaseGeometry | None = None,
     allowed_flying: BaseGeometry | None = None,
     short: float = 1.0,
+    known: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The path with each chain of short legs (at most ``short`` metres) turning gently
     the same way replaced by fewer legs outside it, within ``tolerance`` metres of it, inside
     ``allowed_spraying`` where it sprays and ``allowed_flying`` where it does not (see the
-    module's text). Returns waypoints, spray flags and altitudes."""
+    module's text). Returns waypoints, spray flags and altitudes.
+
+    ``known`` keeps each chain's new vertices for later calls with the same tolerance and
+    regions (candidate routes of one field fly the same arcs round its rings)."""
     points = np.asarray(points, float)
     spray = np.asarray(spray, bool)
     altitudes = np.asarray(altitudes, float)
@@ -140,11 +141,15 @@ def simplify_arcs(
             out_points.append(points[k])
             out_spray.append(spray[k - 1])
             out_alt.append(altitudes[k])
-        chain = shapely.linestrings(points[first - 1 : last + 2])
         flag, level = spray[first - 1], altitudes[first]
-        new = _simplified_run(
-            points, first, last, tolerance, allowed_spraying if flag else allowed_flying, chain
-        )
+        key = (bool(flag), points[first - 1 : last + 2].tobytes())
+        new = None if known is None else known.get(key)
+        if new is None:
+            chain = shapely.linestrings(points[first - 1 : last + 2])
+            allowed = allowed_spraying if flag else allowed_flying
+            new = _simplified_run(points, first, last, tolerance, allowed, chain)
+            if known is not None:
+                known[key] = new
         for vertex in new:
             out_points.append(vertex)
             out_spray.append(flag)

@@ -680,10 +680,11 @@ def _best(
     routes = (route for name in designs for route in ROUTES[name](piece, links, s_in, e_in, plane.angles))
     spraying = shapely.buffer(piece.spray, ARC_SLACK_M * plane.radius, quad_segs=2)
     flying = shapely.buffer(piece.free, ARC_SLACK_M * plane.radius, quad_segs=2)
+    simplified: dict = {}  # the routes fly the same arcs round the piece's rings
     for points, spray, details in routes:
         if arc_tolerance > 0:
             points, spray, _ = simplify_arcs(
-                points, spray, np.zeros(len(points)), arc_tolerance, spraying, flying, short=ARC_LEG_M
+                points, spray, np.zeros(len(points)), arc_tolerance, spraying, flying, ARC_LEG_M, simplified
             )
         if not np.array_equal(s_in, start):
             points, spray = np.vstack([start, points]), np.concatenate([[False], spray])
