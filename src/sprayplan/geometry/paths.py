@@ -110,6 +110,7 @@ class ShortestPaths:
         shapely.prepare(self._core)
         self._rows: dict[tuple[float, float], np.ndarray] = {}
         self._between: tuple[np.ndarray, np.ndarray] | None = None
+        self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
 
     def sees(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Whether each segment ``a[i] -> b[i]`` lies inside the region."""
@@ -205,9 +206,20 @@ class ShortestPaths:
         return result
 
     def path(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The shortest path from ``a`` to ``b`` inside the region, ``(k, 2)`` with both ends;
-        raises ``ValueError`` when none exists (different pieces of the region)."""
+        """The shortest path from ``a`` to ``b`` inside the region, ``(k, 2)`` with both ends
+        (read-only: kept for the next query between the same points, either way); raises
+        ``ValueError`` when none exists (different pieces of the region)."""
         a, b = np.asarray(a, float), np.asarray(b, float)
+        key = (a.tobytes(), b.tobytes())
+        known = self._paths.get(key)
+        if known is None:
+            back = self._paths.get(key[::-1])
+            known = self._find(a, b) if back is None else back[::-1]
+            known.setflags(write=False)
+            self._paths[key] = known
+        return known
+
+    def _find(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if self.sees(a, b)[0]:
             return np.array([a, b])
         total, first, last = self._through_nodes(a[None], b[None])
