@@ -10,10 +10,29 @@ Besides the tables it draws, into ``--out`` (default benchmarks/out), the first 
 planned by paper, spray and spray with an elliptical sprinkler (spray-vs-paper-rR.png)
 and the first triangle with and without corner finishing (corner-finishing-rR.png).
 
-Lower bound: to wet the outer edge of the band between M' and the field's edge, a vehicle
-that stays in M' must pass over every point of M's eroded frontier (perimeter P'); what a
-footprint on that frontier cannot wet is M'' = erode(M, 2r), and every further metre wets
-at most 2r of it. So a complete plan is at least P' + (area(M'') - pi r^2) / 2r long.
+Lower bound (the issue's): to wet the outer edge of the band between M' and the field's
+edge, a vehicle that stays in M' must pass over every point of M's eroded frontier
+(perimeter P'); what a footprint on that frontier cannot wet is M'' = erode(M, 2r), and
+every further metre wets at most 2r of it. So a complete plan is at least
+B = P' + (area(M'') - pi r^2) / 2r long.
+
+A tighter bound B' for these convex fields, with the plan's start and end on the frontier
+(the default: the frontier's point nearest the first vertex). Let delta be a point's depth
+in M' (its distance to the frontier) and D the largest depth (the inradius of M').
+1. The path covers the frontier (length >= P') and, apart from it, runs through the inside
+   of M' in excursions that leave the frontier and come back (the ends are on it), of
+   total length L_in; no frontier point wets the inside of M'' (it lies deeper than r).
+2. A footprint centred at depth delta < r meets M'' only in the cap beyond the frontier's
+   supporting line at depth r (M' is convex), whose width is at most
+   c(delta) = 2 sqrt(2 r delta - delta^2) < 2r. A moving footprint wets new ground at most
+   at its width across the motion, so an excursion, starting with a footprint that meets
+   M'' in no area, wets at most the integral of min(2r, c(delta)) along it.
+3. The deepest point of M' needs the path within r of it, so some excursion reaches depth
+   D - r; depth changes no faster than the path runs, so on its way in and back out it
+   spends at least 2 d(delta) of length at every depth delta < b = min(r, D - r).
+So area(M'') <= 2r L_in - W with W = 2 * integral_0^b (2r - c(delta)) d(delta), and also
+L_in >= 2 (D - r): B' = P' + max((area(M'') + W) / 2r, 2 (D - r)); with D >= 2r it is
+B + 2r (W = (4 - pi) r^2).
 """
 
 from __future__ import annotations
@@ -25,6 +44,7 @@ import statistics
 import time
 from pathlib import Path
 
+import shapely
 from shapely.geometry import Polygon
 
 import sprayplan
@@ -42,13 +62,41 @@ def bound(ring, radius: float) -> float:
     )
 
 
+def band_waste(radius: float, depth: float) -> float:
+    """Integral (m^2) over depths 0 to ``depth`` (<= r) of 2r minus the cap's width."""
+
+    def area_under(u: float) -> float:  # integral of sqrt(r^2 - u^2) du
+        return 0.5 * (u * math.sqrt(max(radius**2 - u**2, 0.0)) + radius**2 * math.asin(u / radius))
+
+    return 2.0 * radius * depth - 2.0 * (area_under(radius) - area_under(radius - depth))
+
+
+def tight_bound(ring, radius: float) -> float:
+    """B' of the module's text (m), for a convex field with start and end on the frontier."""
+    polygon = Polygon(ring)
+    frontier, inner = erode(polygon, radius), erode(polygon, 2.0 * radius)
+    if inner.is_empty or inner.area <= 0.0:
+        return frontier.exterior.length
+    deepest = shapely.maximum_inscribed_circle(frontier, 1e-6 * radius).length
+    wasted = 2.0 * band_waste(radius, min(radius, max(deepest - radius, 0.0)))
+    return frontier.exterior.length + max((inner.area + wasted) / (2.0 * radius), 2.0 * (deepest - radius))
+
+
 def run(cases, **kwargs):
     rows = []
     for case in cases:
         t0 = time.perf_counter()
         plan = sprayplan.plan(case.polygon, **kwargs)
         ms = 1000 * (time.perf_counter() - t0)
-        rows.append((evaluate(plan, dose=True), plan, ms, bound(case.polygon, plan.radius)))
+        rows.append(
+            (
+                evaluate(plan, dose=True),
+                plan,
+                ms,
+                bound(case.polygon, plan.radius),
+                tight_bound(case.polygon, plan.radius),
+            )
+        )
     return rows
 
 
@@ -65,6 +113,7 @@ def summary(name, rows, paper):
         f"{length:.1f}",
         f"{length / paper[0]:.3f}",
         f"{statistics.fmean(x.path_length_m / r[3] for x, r in zip(f, rows, strict=True)):.3f}",
+        f"{statistics.fmean(x.path_length_m / r[4] for x, r in zip(f, rows, strict=True)):.3f}",
         f"{flight:.1f}",
         f"{flight / paper[1]:.3f}",
         f"{statistics.fmean(x.coverage_reachable for x in f):.5f}",
@@ -109,10 +158,10 @@ def main() -> None:
         statistics.fmean(x[0].flight_time_s for x in paper_rows),
     )
     print(
-        "| plan | mean length (m) | / paper | / bound (mean) | mean time (s) | / paper | mean reach. cov. "
-        "| worst | field cov. | worst exc. M' (m) | off-target (m²) | plan ms (median) |"
+        "| plan | mean length (m) | / paper | / B (mean) | / B' (mean) | mean time (s) | / paper "
+        "| mean reach. cov. | worst | field cov. | worst exc. M' (m) | off-target (m²) | plan ms (median) |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     summary("paper", paper_rows, paper)
     summary("spray at 2r (the paper's spacing)", run(cases, radius=r, altitude=h, spacing=2 * r), paper)
     summary("spray (ring design, default: effective swath)", run(cases, radius=r, altitude=h), paper)
@@ -148,23 +197,27 @@ def main() -> None:
             f"| {mean('mean_relative'):.3f} | {100 * max(x.off_target_liquid for x in d):.1f} % |"
         )
     bounds = [bound(c.polygon, r) for c in cases]
+    tight = [tight_bound(c.polygon, r) for c in cases]
     frontier = statistics.fmean(erode(Polygon(c.polygon), r).exterior.length for c in cases)
+    gain = statistics.fmean(t / b for t, b in zip(tight, bounds, strict=True))
+    target = statistics.fmean(1.15 * b / t for t, b in zip(tight, bounds, strict=True))
     print(
-        f"\nlower bound on a complete plan: mean {statistics.fmean(bounds):.1f} m = "
+        f"\nlower bound on a complete plan: B mean {statistics.fmean(bounds):.1f} m = "
         f"{statistics.fmean(bounds) / paper[0]:.3f} x paper (no complete plan can be shorter): "
-        f"the frontier P' {frontier:.1f} m, the interior {statistics.fmean(bounds) - frontier:.1f} m\n"
+        f"the frontier P' {frontier:.1f} m, the interior {statistics.fmean(bounds) - frontier:.1f} m; "
+        f"B' mean {statistics.fmean(tight):.1f} m, B' / B {gain:.3f} (1.15 B = {target:.3f} B')\n"
     )
 
     b = h / r**2
     sprinkler = sprayplan.Paraboloid(0.5 * b, b)
     ellipse = run(cases, sprinkler=sprinkler, altitude=h)
     circle = run(cases, radius=r, altitude=h)
-    lines_c = statistics.fmean(p.details["lines"] or 0 for _, p, _, _ in circle)
-    lines_e = statistics.fmean(p.details["lines"] or 0 for _, p, _, _ in ellipse)
-    time_c = statistics.fmean(f.flight_time_s for f, _, _, _ in circle)
-    time_e = statistics.fmean(f.flight_time_s for f, _, _, _ in ellipse)
-    len_c = statistics.fmean(f.path_length_m for f, _, _, _ in circle)
-    len_e = statistics.fmean(f.path_length_m for f, _, _, _ in ellipse)
+    lines_c = statistics.fmean(p.details["lines"] or 0 for _, p, *_ in circle)
+    lines_e = statistics.fmean(p.details["lines"] or 0 for _, p, *_ in ellipse)
+    time_c = statistics.fmean(f.flight_time_s for f, *_ in circle)
+    time_e = statistics.fmean(f.flight_time_s for f, *_ in ellipse)
+    len_c = statistics.fmean(f.path_length_m for f, *_ in circle)
+    len_e = statistics.fmean(f.path_length_m for f, *_ in ellipse)
     print(
         f"elliptical sprinkler A/B = 0.5 (semi-axes {r * math.sqrt(2):.2f} x {r:g} m) against its "
         f"inscribed circle (r = {r:g} m), spray planner:"
@@ -177,8 +230,8 @@ def main() -> None:
     ):
         print(
             f"| {name} | {lines:.2f} | {length:.1f} | {flight:.1f} | "
-            f"{min(f.coverage_reachable for f, _, _, _ in rows):.5f} | "
-            f"{max(f.excursion_outside_eroded_m for f, _, _, _ in rows):.1e} |"
+            f"{min(f.coverage_reachable for f, *_ in rows):.5f} | "
+            f"{max(f.excursion_outside_eroded_m for f, *_ in rows):.1e} |"
         )
     fewer, faster = 100 * (1 - lines_e / lines_c), 100 * (1 - time_e / time_c)
     print(f"gain: {fewer:.0f} % fewer lines, {faster:.0f} % less time\n")
@@ -194,8 +247,8 @@ def main() -> None:
     ):
         rows = run(triangles, radius=r, altitude=h, **kwargs)
         print(
-            f"| {name} | {statistics.fmean(f.coverage_field for f, _, _, _ in rows):.4f} | "
-            f"{statistics.fmean(f.flight_time_s for f, _, _, _ in rows):.1f} |"
+            f"| {name} | {statistics.fmean(f.coverage_field for f, *_ in rows):.4f} | "
+            f"{statistics.fmean(f.flight_time_s for f, *_ in rows):.1f} |"
         )
 
     print(f"\none straight field, 100 m x 60 m at r = {r:g} m: dose CV over M'' by line spacing")

@@ -10,6 +10,7 @@ from sprayplan.core.pattern import (
     effective_swath,
     fit_pattern,
     overlap_cv,
+    under_half_share,
     uniform_pattern,
 )
 from sprayplan.errors import InputError
@@ -54,6 +55,14 @@ def test_uniform_disc_cv_at_the_footprint_width_and_its_swath():
     assert 1.9 < report.effective_swath < 2.0
     assert overlap_cv(disc, report.effective_swath)[0] == pytest.approx(0.25, abs=1e-4)
     assert overlap_cv(disc, report.effective_swath * 1.001)[0] > 0.25
+
+
+def test_the_share_under_half_the_mean_matches_the_hand_computation():
+    # passes 2r apart, each strip wetted by its own chord 2 sqrt(r^2 - x^2), mean pi r / 2:
+    # below half of it where |x| > r sqrt(1 - pi^2 / 64)
+    pattern = uniform_pattern(1.0)
+    assert under_half_share(pattern, 2.0) == pytest.approx(1.0 - math.sqrt(1.0 - math.pi**2 / 64), abs=1e-3)
+    assert under_half_share(pattern, 1.8) == 0.0  # the chords overlap enough everywhere
 
 
 def test_the_swath_scales_with_the_pattern():

@@ -73,7 +73,7 @@ def run_fit(args: argparse.Namespace) -> int:
 
 
 def run_swath(args: argparse.Namespace) -> int:
-    from ..core.pattern import effective_swath, uniform_pattern
+    from ..core.pattern import effective_swath, under_half_share, uniform_pattern
 
     if args.file is not None:
         if args.radius is not None or args.paraboloid is not None:
@@ -114,7 +114,10 @@ def run_swath(args: argparse.Namespace) -> int:
         from ..plots.dose import save_swath_png
 
         written = save_swath_png(report, args.png, title=f"CV of overlapped passes: {what}")
-    print(f"effective swath {report.effective_swath:.3f} m")
+    swath = report.effective_swath
+    print(f"effective swath {swath:.3f} m")
+    below = max(under_half_share(pattern, swath, mode) for mode in MODES)
+    print(f"at it, {below:.1%} of the ground under the passes gets less than half the mean deposit")
     if written:
         print(f"wrote {written}")
     return 0

@@ -175,27 +175,40 @@ def mean_by_offset(offsets: np.ndarray, deposit: np.ndarray) -> tuple[np.ndarray
     return unique, np.bincount(inverse, weights=deposit) / np.bincount(inverse)
 
 
-def overlap_cv(pattern: LateralPattern, spacing: float | np.ndarray, mode: str = MODES[0]) -> np.ndarray:
-    """CV of the deposit of many passes ``spacing`` m apart (one value per spacing),
-    measured over one period far from the outermost passes."""
+def overlap_deposit(pattern: LateralPattern, spacing: float, mode: str = MODES[0]) -> np.ndarray:
+    """The deposit of many passes ``spacing`` m apart, sampled at evenly spaced offsets over
+    one period (two passes: a back-and-forth pattern repeats every second pass) far from
+    the outermost passes."""
     if mode not in MODES:
         raise InputError(f"unknown overlap mode {mode!r}; choose one of {', '.join(MODES)}")
-    spacings = np.atleast_1d(np.asarray(spacing, float))
-    if np.any(~np.isfinite(spacings)) or np.any(spacings <= 0):
+    if not (math.isfinite(spacing) and spacing > 0):
         raise InputError("pass spacings must be positive numbers of metres")
     back = pattern.mirrored() if mode == "back-and-forth" else pattern
     reach = max(abs(pattern.offsets[0]), abs(pattern.offsets[-1]))
-    result = np.empty(len(spacings))
-    for index, s in enumerate(spacings):
-        period = 2.0 * s  # a back-and-forth pattern repeats every second pass
-        y = (np.arange(PERIOD_SAMPLES) + 0.5) * (period / PERIOD_SAMPLES)  # midpoints: no pass's edge
-        passes = np.arange(-math.ceil(reach / s) - 2, math.ceil((reach + period) / s) + 3)
-        total = np.zeros_like(y)
-        for k in passes:
-            total += (back if k % 2 else pattern)(y - k * s)
+    period = 2.0 * spacing
+    y = (np.arange(PERIOD_SAMPLES) + 0.5) * (period / PERIOD_SAMPLES)  # midpoints: no pass's edge
+    total = np.zeros_like(y)
+    for k in range(-math.ceil(reach / spacing) - 2, math.ceil((reach + period) / spacing) + 3):
+        total += (back if k % 2 else pattern)(y - k * spacing)
+    return total
+
+
+def overlap_cv(pattern: LateralPattern, spacing: float | np.ndarray, mode: str = MODES[0]) -> np.ndarray:
+    """CV of the deposit of many passes ``spacing`` m apart (one value per spacing),
+    measured over one period far from the outermost passes."""
+    result = []
+    for s in np.atleast_1d(np.asarray(spacing, float)):
+        total = overlap_deposit(pattern, float(s), mode)
         mean = total.mean()
-        result[index] = total.std() / mean if mean > 0 else math.inf
-    return result
+        result.append(total.std() / mean if mean > 0 else math.inf)
+    return np.array(result)
+
+
+def under_half_share(pattern: LateralPattern, spacing: float, mode: str = MODES[0]) -> float:
+    """Share of the ground under passes ``spacing`` m apart whose deposit is below half of
+    the mean."""
+    total = overlap_deposit(pattern, spacing, mode)
+    return float(np.mean(total < 0.5 * total.mean()))
 
 
 @dataclass(frozen=True)
