@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
 
@@ -134,6 +134,7 @@ def test_shortest_paths_stay_inside_and_are_no_longer_than_any_detour(seed):
 
 @settings(deadline=None, max_examples=20)
 @given(st.integers(0, 2**32 - 1))
+@example(42396)  # a point on an arc saw no coarse vertex ahead: its path backed up 0.5 m
 def test_coarse_arcs_give_paths_inside_and_barely_longer(seed):
     """With arcs of the eroded region stood for by a few vertices (5 cm), paths stay inside
     the region itself and are never shorter than the exact ones, and at most 0.3 m longer."""

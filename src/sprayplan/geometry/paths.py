@@ -101,13 +101,15 @@ class ShortestPaths:
         shapely.prepare(self._inside)
         rings = _coarse(region, tolerance)
         self.nodes, self._before, self._after = _reflex_vertices(rings)
-        # a point between an arc and its coarse vertices may need a leg that is not tangent
-        self._core = shapely.buffer(
-            shapely.union_all([shapely.make_valid(Polygon(r[0], r[1:])) for r in rings if len(r[0]) >= 3]),
-            -TOLERANCE,
-            quad_segs=1,
+        # a point between an arc and its coarse vertices may need a leg that is not tangent,
+        # or a step onto the coarse ring first (it may see no node past the arc's bulge)
+        coarse = shapely.union_all(
+            [shapely.make_valid(Polygon(r[0], r[1:])) for r in rings if len(r[0]) >= 3]
         )
+        self._core = shapely.buffer(coarse, -TOLERANCE, quad_segs=1)
         shapely.prepare(self._core)
+        self._coarse_edge = shapely.boundary(coarse)
+        self._steps: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
         self._rows: dict[tuple[float, float], np.ndarray] = {}
         self._between: tuple[np.ndarray, np.ndarray] | None = None
         self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
@@ -162,12 +164,40 @@ class ShortestPaths:
         if missing:
             fresh = points[missing]
             useful = _tangent_at(self.nodes, self._before, self._after, fresh).T
-            useful[~shapely.contains_xy(self._core, fresh[:, 0], fresh[:, 1])] = True
+            pocket = ~shapely.contains_xy(self._core, fresh[:, 0], fresh[:, 1])
+            useful[pocket] = True
             found = self._visibility(fresh, self.nodes, useful)
+            if pocket.any() and len(self.nodes):
+                found[pocket] = self._through_step(
+                    fresh[pocket], found[pocket], [missing[k] for k in np.flatnonzero(pocket)], points
+                )
             for k, row in zip(missing, found, strict=True):
                 rows[k] = row
                 self._rows[(float(points[k][0]), float(points[k][1]))] = row
         return rows
+
+    def _through_step(self, pocket: np.ndarray, direct: np.ndarray, which: list[int], points) -> np.ndarray:
+        """Rows of points between an arc and its coarse vertices, each also by way of its
+        nearest point on the coarse ring (within the tolerance of it), which sees the
+        coarse vertices either side; the step is kept where it is the shorter way."""
+        steps = shapely.get_coordinates(shapely.shortest_line(self._coarse_edge, shapely.points(pocket)))[
+            0::2
+        ]
+        reach = np.hypot(*(pocket - steps).T)
+        onward = self._visibility(steps, self.nodes)
+        onward[~self.sees(pocket, steps)] = np.inf
+        via = reach[:, None] + onward
+        better = via < direct
+        for k, step, mask in zip(which, steps, better, strict=True):
+            if mask.any():
+                self._steps[(float(points[k][0]), float(points[k][1]))] = (step, mask)
+        return np.where(better, via, direct)
+
+    def _step(self, point: np.ndarray, node: int) -> np.ndarray:
+        """The step onto the coarse ring that ``point``'s way to ``node`` takes, ``(0, 2)``
+        or ``(1, 2)``."""
+        found = self._steps.get((float(point[0]), float(point[1])))
+        return found[0][None] if found is not None and found[1][node] else np.empty((0, 2))
 
     def covers(self, point: np.ndarray) -> bool:
         return bool(self._inside.covers(Point(point)))
@@ -230,4 +260,4 @@ class ShortestPaths:
         via = [j]
         while via[-1] != i:
             via.append(int(predecessors[i, via[-1]]))
-        return np.vstack([a, self.nodes[via[::-1]], b])
+        return np.vstack([a, self._step(a, i), self.nodes[via[::-1]], self._step(b, j), b])
