@@ -137,7 +137,8 @@ def test_shortest_paths_stay_inside_and_are_no_longer_than_any_detour(seed):
 @example(42396)  # a point on an arc saw no coarse vertex ahead: its path backed up 0.5 m
 def test_coarse_arcs_give_paths_inside_and_barely_longer(seed):
     """With arcs of the eroded region stood for by a few vertices (5 cm), paths stay inside
-    the region itself and are never shorter than the exact ones, and at most 0.3 m longer."""
+    the region itself, are as long as the table says and never shorter than the exact
+    ones, and at most 0.3 m longer."""
     rng = np.random.default_rng(seed)
     field = shapely.make_valid(star_with_holes(rng, vertices=10, radius=25.0))
     region = erode(max(getattr(field, "geoms", [field]), key=lambda p: p.area), 2.5)
@@ -145,12 +146,20 @@ def test_coarse_arcs_give_paths_inside_and_barely_longer(seed):
     assume(region.area > 50.0)
     exact, coarse = ShortestPaths(region), ShortestPaths(region, 0.05)
     assert len(coarse.nodes) <= len(exact.nodes)
-    points = _points_inside(region, rng)
+    # points inside, and on the boundary as a ring's entries are (between an arc and the
+    # vertices standing for it)
+    rings = [region.exterior, *region.interiors]
+    on = [
+        np.asarray(r.interpolate(rng.uniform(), normalized=True).coords[0]) for r in rings for _ in range(2)
+    ]
+    points = np.vstack([_points_inside(region, rng, 4), on])
     fine, rough = exact.pairwise(points), coarse.pairwise(points)
     assert np.all(rough >= fine - 1e-9)
     assert np.all(rough <= fine + 0.3)
     for i, j in itertools.combinations(range(len(points)), 2):
-        assert region.buffer(1e-6).covers(LineString(coarse.path(points[i], points[j])))
+        path = LineString(coarse.path(points[i], points[j]))
+        assert region.buffer(1e-6).covers(path)
+        assert path.length == pytest.approx(rough[i, j], rel=1e-9)
 
 
 def test_separate_pieces_have_no_path():
