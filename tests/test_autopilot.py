@@ -15,10 +15,11 @@ from sprayplan.core.field import Field
 from sprayplan.core.plan import Plan
 from sprayplan.errors import InputError
 from sprayplan.evaluate import evaluate
-from sprayplan.evaluate.flown import flown_figures, recommend_spray_speed_min
+from sprayplan.evaluate.flown import flown_figures, flown_report, recommend_spray_speed_min
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
 from sprayplan.vehicle.autopilot import AutopilotModel, _chase_filters, _filtered, corner_stops, fly, schedule
+from sprayplan.vehicle.mission import MissionOptions
 from sprayplan.vehicle.scurve import Limits, profile, snap_limit
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
@@ -206,3 +207,17 @@ def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
         assert np.allclose(den, np.ravel(ref_den), atol=1e-12)
         reference = signal.lfilter(np.ravel(ref_num), np.ravel(ref_den), u)
         assert np.allclose(_filtered(num, den, u), reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
+
+
+@pytest.mark.parametrize("spray_speed_min", [1.0, 0.3])
+def test_the_flown_report_is_the_flight_of_the_mission_with_its_holds(spray_speed_min):
+    # the report re-runs the pump on the flight that found the holds: it must be the flight
+    # a fresh simulation of the mission with those holds gives, sample for sample
+    field = Polygon([(0, 0), (30, 0), (30, 10), (10, 10), (10, 30), (0, 30)])
+    plan = sprayplan.plan(field, radius=2.5)
+    report = flown_report(plan, MissionOptions(), spray_speed_min)
+    assert np.count_nonzero(report.holds) > 0  # the needed holds were found by flying it
+    fresh = fly(plan, model=AutopilotModel(spray_speed_min=spray_speed_min), holds=report.holds)
+    for name in ("points", "altitudes", "speed", "time", "commanded", "pumping", "reached"):
+        np.testing.assert_array_equal(getattr(report.flight, name), getattr(fresh, name))
+    assert report.flight.corner_cut == fresh.corner_cut

@@ -19,7 +19,7 @@ from ..geometry.coverage import as_line, excursion_of, robust
 from ..geometry.footprint import erode, reachable
 from ..vehicle.autopilot import AutopilotModel, FlownPath, fly
 from ..vehicle.flight import Vehicle
-from ..vehicle.mission import MissionOptions, mission_holds
+from ..vehicle.mission import MissionOptions, mission_flight, mission_holds
 
 
 @dataclass(frozen=True)
@@ -138,6 +138,8 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     holds) with the pump stopping below ``spray_speed_min`` (m/s), and the advice."""
     holds = mission_holds(plan, options)
     model = AutopilotModel(spray_speed_min=spray_speed_min)
-    flight = fly(plan, model=model, holds=holds)  # one flight: the advice only re-runs the pump
+    # finding the holds flew this mission already: only its pump runs again (and for the advice)
+    kept = mission_flight(plan, options)
+    flight = kept.with_pump(model) if kept is not None else fly(plan, model=model, holds=holds)
     advice, advised = recommend_spray_speed_min(plan, model=model, holds=holds, flown=flight)
     return FlownReport(judged(plan, flight, advised), holds, advice, advised, flight)

@@ -24,7 +24,7 @@ from ..core.plan import Plan
 from ..geometry.coverage import sprayed_region
 from ..geometry.footprint import reachable
 from ..geometry.region import polygons_of
-from .autopilot import AutopilotModel, fly
+from .autopilot import AutopilotModel, FlownPath, fly
 
 CORNER_TURN = math.radians(10.0)
 """Sprayed vertices turning more than this are candidates for a hold."""
@@ -54,10 +54,24 @@ def needed_holds(
     min_area: float = MIN_AREA_M2,
 ) -> np.ndarray:
     """Seconds to hold at each waypoint (``hold`` or 0; see the module's text)."""
+    return holds_and_flight(plan, hold, model, budget, min_area)[0]
+
+
+def holds_and_flight(
+    plan: Plan,
+    hold: float,
+    model: AutopilotModel | None = None,
+    budget: float = BUDGET,
+    min_area: float = MIN_AREA_M2,
+) -> tuple[np.ndarray, FlownPath | None]:
+    """:func:`needed_holds` and the model's flight with exactly those holds and the pump
+    never pausing (``None`` where the last round added holds, or nothing was flown): the
+    flight a mission with them flies, whose pump another ``SPRAY_SPEED_MIN`` re-runs
+    (:meth:`~sprayplan.vehicle.autopilot.FlownPath.with_pump`)."""
     holds = np.zeros(len(plan.waypoints))
     candidates = candidate_corners(plan)
     if hold <= 0 or not len(candidates):
-        return holds
+        return holds, None
     model = replace(model or AutopilotModel(), spray_speed_min=0.0)
     target = plan.field.target
     drawn = sprayed_region(plan.waypoints, plan.spray, plan.footprint, plan.altitudes, plan.altitude)
@@ -69,8 +83,10 @@ def needed_holds(
     reach = (
         max(plan.footprint.semi_x, plan.footprint.semi_y) + model.wpnav_radius
     )  # m, corner to what it affects
+    flight = None
     for _ in range(MAX_ROUNDS):
-        wet = fly(plan, model=model, holds=holds).track.wet(plan.footprint, plan.altitude)
+        flight = fly(plan, model=model, holds=holds)
+        wet = flight.track.wet(plan.footprint, plan.altitude)
         spilled = [p for p in polygons_of(shapely.difference(wet, allowed)) if p.area > min_area]
         dry = sorted(polygons_of(shapely.difference(wanted, wet)), key=lambda p: -p.area)
         left = sum(p.area for p in dry)
@@ -81,7 +97,7 @@ def needed_holds(
             pieces.append(piece)
             left -= piece.area
         if not pieces:
-            break
+            return holds, flight
         free = holds[candidates] == 0
         added = False
         for piece in pieces:
@@ -92,5 +108,5 @@ def needed_holds(
                 free[near[np.argmin(distance[near])]] = False
                 added = True
         if not added:
-            break
-    return holds
+            return holds, flight
+    return holds, None

@@ -28,8 +28,8 @@ import shapely
 
 from ..core.plan import Plan
 from ..errors import InputError
-from .autopilot import corner_stops, mission_path
-from .holds import needed_holds
+from .autopilot import FlownPath, corner_stops, mission_path
+from .holds import holds_and_flight
 from .mavlink import mavlink
 
 FIRMWARES = ("ardupilot", "px4")
@@ -212,15 +212,24 @@ def mission_holds(plan: Plan, options: MissionOptions) -> np.ndarray:
     if options.corner_hold <= 0:
         return np.zeros(len(plan.waypoints))
     if options.hold_at == "needed":
-        return _needed_holds(plan, float(options.corner_hold)).copy()
+        return _needed_holds(plan, float(options.corner_hold))[0].copy()
     return np.where(corner_stops(plan, options.corner_hold_turn), float(options.corner_hold), 0.0)
 
 
-@lru_cache(maxsize=16)
-def _needed_holds(plan: Plan, hold: float) -> np.ndarray:
-    """:func:`needed_holds`, once per plan (plans are immutable and hashed by identity):
-    every mission file written from a plan and its flown figures hold at the same corners."""
-    return needed_holds(plan, hold)
+def mission_flight(plan: Plan, options: MissionOptions) -> FlownPath | None:
+    """The autopilot model's flight of the mission with :func:`mission_holds`, the pump
+    never pausing, where finding the holds flew it already (``None`` otherwise)."""
+    if options.corner_hold <= 0 or options.hold_at != "needed":
+        return None
+    return _needed_holds(plan, float(options.corner_hold))[1]
+
+
+@lru_cache(maxsize=4)
+def _needed_holds(plan: Plan, hold: float) -> tuple[np.ndarray, FlownPath | None]:
+    """:func:`~sprayplan.vehicle.holds.holds_and_flight`, once per plan (plans are immutable
+    and hashed by identity): every mission file written from a plan and its flown figures
+    hold at the same corners (a few plans kept: each keeps its flight's samples)."""
+    return holds_and_flight(plan, hold)
 
 
 def fence_polygons(plan: Plan) -> tuple[np.ndarray, list[np.ndarray]]:
