@@ -200,13 +200,16 @@ def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
     a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
     b = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [kv * kp / tau, kv / tau, 1.0 / tau]])
     ad, bd, cd, dd, _ = signal.cont2discrete((a, b, np.array([[1.0, 0.0, 0.0]]), np.zeros((1, 3))), step)
-    u = np.random.default_rng(seed).normal(size=2000).cumsum()
-    for k, (num, den) in enumerate(_chase_filters(kp, kv, tau, step)):
+    inputs = np.random.default_rng(seed).normal(size=(3, 2000, 2)).cumsum(axis=1)  # 3 inputs, 2 axes
+    filters = _chase_filters(kp, kv, tau, step)
+    reference = np.zeros((2000, 2))
+    for k, (num, den) in enumerate(filters):
         ref_num, ref_den = signal.ss2tf(ad, bd, cd, dd, input=k)
         assert np.allclose(num, np.ravel(ref_num), atol=1e-12)
         assert np.allclose(den, np.ravel(ref_den), atol=1e-12)
-        reference = signal.lfilter(np.ravel(ref_num), np.ravel(ref_den), u)
-        assert np.allclose(_filtered(num, den, u), reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
+        reference += signal.lfilter(np.ravel(ref_num), np.ravel(ref_den), inputs[k], axis=0)
+    found = _filtered(filters, tuple(inputs))
+    assert np.allclose(found, reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
 
 
 @pytest.mark.parametrize("spray_speed_min", [1.0, 0.3])

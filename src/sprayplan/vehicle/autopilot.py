@@ -472,13 +472,8 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
     travel is kept."""
     step = float(time[1] - time[0])
     filters = _chase_filters(model.psc_posxy_p, model.psc_velxy_p, model.tracking_lag, step)
-    chased = np.empty_like(target)
-    for axis in range(2):
-        offset = target[:, axis] - target[0, axis]  # from rest at the start
-        inputs = (offset, velocity[:, axis], acceleration[:, axis])
-        chased[:, axis] = target[0, axis] + sum(
-            _filtered(b, a, u) for (b, a), u in zip(filters, inputs, strict=True)
-        )
+    offset = target - target[0]  # from rest at the start
+    chased = target[0] + _filtered(filters, (offset, velocity, acceleration))
     speed = np.hypot(velocity[:, 0], velocity[:, 1])
     moving = speed > 0.05
     normal = np.zeros_like(target)
@@ -487,17 +482,26 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
     return normal * across[:, None]
 
 
-def _filtered(b: np.ndarray, a: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The digital filter ``b / a`` run over ``u`` from rest (as ``scipy.signal.lfilter``):
-    ``sum_i a_i y[n - i] = sum_i b_i u[n - i]`` solved as one banded lower-triangular
-    system (LAPACK), without importing ``scipy.signal`` (0.7 s, more than a plan)."""
+def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
+    """The sum of the digital filters ``b_k / a`` (one denominator) each run over its input
+    ``inputs[k]`` ``(M, ...)`` from rest (as the sum of ``scipy.signal.lfilter``'s):
+    ``sum_i a_i y[n - i] = sum_k sum_i b_k,i u_k[n - i]``, solved for every column at once
+    as one banded lower-triangular system (LAPACK), without importing ``scipy.signal``
+    (0.7 s, more than a plan)."""
     from scipy.linalg import solve_banded
 
+    a = filters[0][1]
+    length = len(inputs[0])
+    rhs = np.zeros(np.shape(inputs[0]))
+    for (b, denominator), u in zip(filters, inputs, strict=True):
+        if not np.array_equal(denominator, a):
+            raise ValueError("the filters summed must share their denominator")
+        columns = np.reshape(u, (length, -1))
+        rhs += np.column_stack([np.convolve(c, b)[:length] for c in columns.T]).reshape(rhs.shape)
     order = len(a) - 1
-    rhs = np.convolve(u, b)[: len(u)]
-    bands = np.zeros((order + 1, len(u)))
+    bands = np.zeros((order + 1, length))
     for i, coefficient in enumerate(a):
-        bands[i, : len(u) - i] = coefficient
+        bands[i, : length - i] = coefficient
     return solve_banded((order, 0), bands, rhs)
 
 
