@@ -20,7 +20,7 @@ from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
 from sprayplan.vehicle.autopilot import AutopilotModel, _chase_filters, _filtered, corner_stops, fly, schedule
 from sprayplan.vehicle.mission import MissionOptions
-from sprayplan.vehicle.scurve import Limits, profile, snap_limit
+from sprayplan.vehicle.scurve import Limits, _segment_at, profile, snap_limit
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
 LIMITS = Limits(2.0, 2.5, 1.0, snap_limit(1.0, 0.15))
@@ -224,3 +224,21 @@ def test_the_flown_report_is_the_flight_of_the_mission_with_its_holds(spray_spee
     for name in ("points", "altitudes", "speed", "time", "commanded", "pumping", "reached"):
         np.testing.assert_array_equal(getattr(report.flight, name), getattr(fresh, name))
     assert report.flight.corner_cut == fresh.corner_cut
+
+
+@settings(deadline=None, max_examples=40)
+@given(st.floats(0.01, 300.0), st.floats(0.5, 12.0), st.floats(0.3, 5.0), st.integers(0, 2**32 - 1))
+def test_a_leg_sampled_at_once_is_each_sample_in_its_own_segment(length, speed, accel, seed):
+    leg = profile(length, Limits(speed, accel, 1.0, snap_limit(1.0, 0.15)))
+    t = np.random.default_rng(seed).uniform(-1.0, leg.duration + 1.0, 300)
+    position, velocity, acceleration = leg.at(t)
+    for k, moment in enumerate(np.clip(t, 0.0, leg.duration)):
+        segment = min(int(np.searchsorted(leg.starts, moment, side="right")) - 1, len(leg.kinds) - 1)
+        a, v, p = _segment_at(
+            leg.kinds[segment],
+            np.array([moment - leg.starts[segment]]),
+            leg.durations[segment],
+            leg.jerks[segment],
+            *leg.states[segment],
+        )
+        assert (acceleration[k], velocity[k], position[k]) == (a[0], max(v[0], 0.0), min(p[0], leg.length))

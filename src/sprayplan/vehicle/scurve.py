@@ -115,6 +115,28 @@ def _segment_at(kind: int, s: np.ndarray, duration: float, jerk: float, a0: floa
     return a, v, p
 
 
+def _segments_at(kinds, s, durations, jerks, a0, v0, p0):
+    """:func:`_segment_at` for samples each in its own segment (arrays of one length),
+    computed with the same operations, element by element."""
+    base_a = a0
+    base_v = v0 + a0 * s
+    base_p = p0 + v0 * s + 0.5 * a0 * s * s
+    plain = (kinds == CONSTANT) | (durations <= 0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # the plain segments' rows are not used
+        k = durations / math.pi
+        half = 0.5 * jerks
+        phase = s / k
+        sign = np.where(kinds == RISE, -1.0, 1.0)
+        a = base_a + half * (s + sign * k * np.sin(phase))
+        v = base_v + half * (0.5 * s * s - sign * k * k * (np.cos(phase) - 1.0))
+        p = base_p + half * (s**3 / 6.0 + sign * k * k * (s - k * np.sin(phase)))
+    return (
+        np.where(plain, base_a + jerks * s, a),
+        np.where(plain, base_v + 0.5 * jerks * s * s, v),
+        np.where(plain, base_p + jerks * s**3 / 6.0, p),
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class Profile:
     """A rest-to-rest S-curve over ``length`` metres: segment kinds, durations and jerks,
@@ -147,15 +169,13 @@ class Profile:
         (s; clamped to the profile)."""
         t = np.clip(np.asarray(t, float), 0.0, self.duration)
         index = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.kinds) - 1)
-        a = np.empty_like(t)
-        v = np.empty_like(t)
-        p = np.empty_like(t)
-        for k in np.unique(index):
-            chosen = index == k
-            a0, v0, p0 = self.states[k]
-            a[chosen], v[chosen], p[chosen] = _segment_at(
-                self.kinds[k], t[chosen] - self.starts[k], self.durations[k], self.jerks[k], a0, v0, p0
-            )
+        a, v, p = _segments_at(
+            np.asarray(self.kinds)[index],
+            t - self.starts[index],
+            self.durations[index],
+            self.jerks[index],
+            *self.states[index].T,
+        )
         return np.minimum(p, self.length), np.maximum(v, 0.0), a
 
 
