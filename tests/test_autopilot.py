@@ -18,7 +18,15 @@ from sprayplan.evaluate import evaluate
 from sprayplan.evaluate.flown import flown_figures, flown_report, recommend_spray_speed_min
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
-from sprayplan.vehicle.autopilot import AutopilotModel, _chase_filters, _filtered, corner_stops, fly, schedule
+from sprayplan.vehicle.autopilot import (
+    AutopilotModel,
+    _chase_filters,
+    _filtered,
+    corner_stops,
+    fly,
+    pump,
+    schedule,
+)
 from sprayplan.vehicle.mission import MissionOptions
 from sprayplan.vehicle.scurve import Limits, _segment_at, profile, snap_limit
 
@@ -242,3 +250,44 @@ def test_a_leg_sampled_at_once_is_each_sample_in_its_own_segment(length, speed, 
             *leg.states[segment],
         )
         assert (acceleration[k], velocity[k], position[k]) == (a[0], max(v[0], 0.0), min(p[0], leg.length))
+
+
+def _sprayer_sample_by_sample(speed, time, commanded, model):
+    """AC_Sprayer's update, one sample at a time (the reference for :func:`pump`)."""
+    on = np.zeros(len(speed), bool)
+    spraying, over_since, under_since = False, None, None
+    for i in range(len(speed)):
+        if not commanded[i]:
+            spraying, over_since, under_since = False, None, None
+        elif speed[i] >= model.spray_speed_min:
+            under_since = None
+            if not spraying:
+                over_since = time[i] if over_since is None else over_since
+                if time[i] - over_since > model.turn_on_delay:
+                    spraying, over_since = True, None
+        else:
+            over_since = None
+            if spraying:
+                under_since = time[i] if under_since is None else under_since
+                if time[i] - under_since > model.shut_off_delay:
+                    spraying, under_since = False, None
+        on[i] = spraying
+    return on
+
+
+@settings(deadline=None, max_examples=200)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 400),
+    st.floats(0.0, 2.0),
+    st.sampled_from([0.0, 0.1, 0.5]),
+    st.sampled_from([0.0, 0.1, 1.0]),
+)
+def test_the_pump_runs_as_the_sprayers_state_machine(seed, samples, minimum, on_delay, off_delay):
+    rng = np.random.default_rng(seed)
+    time = np.arange(samples) * 0.05
+    speed = np.abs(np.cumsum(rng.normal(0.0, 0.3, samples)))
+    commanded = np.cumsum(rng.random(samples) < 0.03) % 2 == 0
+    model = AutopilotModel(spray_speed_min=minimum, turn_on_delay=on_delay, shut_off_delay=off_delay)
+    expected = _sprayer_sample_by_sample(speed, time, commanded, model)
+    np.testing.assert_array_equal(pump(speed, time, commanded, model), expected)

@@ -34,7 +34,7 @@ from ..core.pattern import LateralPattern
 from ..core.plan import Plan
 from ..core.track import Track
 from ..errors import InputError
-from ..geometry.coverage import segment_altitudes
+from ..geometry.coverage import flag_runs, segment_altitudes
 from ..geometry.footprint import GroundFootprint, erode, reachable
 
 RESOLUTION_FRACTION = 0.1
@@ -155,12 +155,10 @@ def _sprayed_runs(
     points = np.asarray(points, float)
     sprayed = np.asarray(sprayed, bool)
     levels = np.full(len(sprayed), nominal_altitude) if altitudes is None else segment_altitudes(altitudes)
-    steps = np.flatnonzero(sprayed)
-    breaks = np.flatnonzero((np.diff(steps) > 1) | (levels[steps[1:]] != levels[steps[:-1]])) + 1
-    runs = [(int(g[0]), int(g[-1])) for g in np.split(steps, breaks)] if len(steps) else []
+    runs = flag_runs(sprayed, levels)  # (first, last + 1) step ranges
     if not runs:
         return []
-    chains = [points[a : b + 2] for a, b in runs]
+    chains = [points[a : b + 1] for a, b in runs]
     lines = shapely.linestrings(
         np.concatenate(chains), indices=np.repeat(np.arange(len(chains)), [len(c) for c in chains])
     )

@@ -58,24 +58,23 @@ def robust(operation, a: BaseGeometry, b: BaseGeometry) -> BaseGeometry:
 
 def spray_runs(waypoints: np.ndarray, spray: np.ndarray) -> list[np.ndarray]:
     """Maximal runs of consecutive sprayed segments, as point arrays."""
-    return [waypoints[a : b + 1] for a, b in _runs(np.asarray(spray, bool))]
+    return [waypoints[a : b + 1] for a, b in flag_runs(np.asarray(spray, bool))]
 
 
-def _runs(flags: np.ndarray, keys: np.ndarray | None = None) -> list[tuple[int, int]]:
+def flag_runs(flags: np.ndarray, keys: np.ndarray | None = None) -> list[tuple[int, int]]:
     """``(first, last + 1)`` segment index ranges of consecutive true ``flags`` with the
     same ``keys``."""
-    runs = []
-    k, n = 0, len(flags)
-    while k < n:
-        if not flags[k]:
-            k += 1
-            continue
-        j = k
-        while j < n and flags[j] and (keys is None or keys[j] == keys[k]):
-            j += 1
-        runs.append((k, j))
-        k = j
-    return runs
+    steps = np.flatnonzero(np.asarray(flags, bool))
+    if not len(steps):
+        return []
+    apart = np.diff(steps) > 1
+    if keys is not None:
+        keys = np.asarray(keys)
+        apart |= keys[steps[1:]] != keys[steps[:-1]]
+    breaks = np.flatnonzero(apart) + 1
+    starts = steps[np.concatenate([[0], breaks])]
+    ends = steps[np.concatenate([breaks - 1, [len(steps) - 1]])] + 1
+    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
 
 
 def as_line(points: np.ndarray) -> BaseGeometry:
@@ -153,7 +152,7 @@ def sprayed_region(
     flags = np.asarray(spray, bool)
     seg_alt = None if altitudes is None else segment_altitudes(altitudes)
     shapes = []
-    for a, b in _runs(flags, seg_alt):
+    for a, b in flag_runs(flags, seg_alt):
         run = as_line(waypoints[a : b + 1])
         scaled = footprint if seg_alt is None else footprint.at_altitude(seg_alt[a], nominal_altitude)
         shapes.append(_swept(run, scaled, tolerance))

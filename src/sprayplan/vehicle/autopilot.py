@@ -540,32 +540,44 @@ def _corner_cut(waypoints: np.ndarray, path: np.ndarray, reached: np.ndarray, ti
     """Largest distance (m) between an inner waypoint and the flown path near the moment
     it was complete."""
     worst = 0.0
+    # the samples within 5 s of each moment, found in the sorted times
+    first = np.searchsorted(time, reached - 5.0, side="left")
+    stop = np.searchsorted(time, reached + 5.0, side="right")
     for k in range(1, len(waypoints) - 1):
-        near = np.abs(time - reached[k]) <= 5.0
+        window = slice(first[k], stop[k])
+        near = np.abs(time[window] - reached[k]) <= 5.0
         if near.any():
-            worst = max(worst, float(np.min(np.hypot(*(path[near] - waypoints[k]).T))))
+            worst = max(worst, float(np.min(np.hypot(*(path[window][near] - waypoints[k]).T))))
     return worst
 
 
 def pump(speed: np.ndarray, time: np.ndarray, commanded: np.ndarray, model: AutopilotModel) -> np.ndarray:
-    """AC_Sprayer's state machine on the sampled speed profile."""
+    """AC_Sprayer's state machine on the sampled speed profile: while commanded, the pump
+    starts once the speed has stayed at or above ``spray_speed_min`` for more than
+    ``turn_on_delay`` and stops once it has stayed below for more than ``shut_off_delay``;
+    it stops at once when the command ends. Run stretch by stretch of the speed being over
+    or under (the state carries only from one stretch to the next)."""
     on = np.zeros(len(speed), bool)
+    commanded = np.asarray(commanded, bool)
+    over = np.asarray(speed) >= model.spray_speed_min
+    # stretches of one command and one side of the threshold: (first, last + 1)
+    change = np.flatnonzero((np.diff(commanded) != 0) | (np.diff(over) != 0)) + 1
+    bounds = np.concatenate([[0], change, [len(speed)]])
     spraying = False
-    over_since = under_since = None
-    for i in range(len(speed)):
-        if not commanded[i]:
-            spraying, over_since, under_since = False, None, None
-        elif speed[i] >= model.spray_speed_min:
-            under_since = None
-            if not spraying:
-                over_since = time[i] if over_since is None else over_since
-                if time[i] - over_since > model.turn_on_delay:
-                    spraying, over_since = True, None
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        if not commanded[a]:
+            spraying = False
+            continue
+        since = time[a:b] - time[a]
+        if over[a] and not spraying:
+            started = np.flatnonzero(since > model.turn_on_delay)
+            if len(started):
+                on[a + started[0] : b] = True
+                spraying = True
+        elif not over[a] and spraying:
+            stopped = np.flatnonzero(since > model.shut_off_delay)
+            on[a : b if not len(stopped) else a + stopped[0]] = True
+            spraying = not len(stopped)
         else:
-            over_since = None
-            if spraying:
-                under_since = time[i] if under_since is None else under_since
-                if time[i] - under_since > model.shut_off_delay:
-                    spraying, under_since = False, None
-        on[i] = spraying
+            on[a:b] = spraying
     return on
