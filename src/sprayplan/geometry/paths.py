@@ -109,8 +109,8 @@ class ShortestPaths:
         self._core = shapely.buffer(coarse, -TOLERANCE, quad_segs=1)
         shapely.prepare(self._core)
         self._coarse_edge = shapely.boundary(coarse)
+        # a point's step onto the coarse ring, and the nodes it is the shorter way to
         self._steps: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
-        self._stepping: dict[tuple[float, float], np.ndarray] = {}  # each such point's step
         self._rows: dict[tuple[float, float], np.ndarray] = {}
         self._between: tuple[np.ndarray, np.ndarray] | None = None
         self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
@@ -189,30 +189,29 @@ class ShortestPaths:
         usable = self.sees(pocket, steps)
         onward[~usable] = np.inf
         via = reach[:, None] + onward
-        better = via < direct
+        better = via < direct  # only where the step is usable: elsewhere ``via`` is inf
         for k, step, mask, ok in zip(which, steps, better, usable, strict=True):
-            key = (float(points[k][0]), float(points[k][1]))
-            if mask.any():
-                self._steps[key] = (step, mask)
             if ok and not np.array_equal(step, points[k]):
-                self._stepping[key] = step
+                self._steps[(float(points[k][0]), float(points[k][1]))] = (step, mask)
         return np.where(better, via, direct)
 
-    def _stepped(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For pairs ``a[i]``, ``b[i]`` (after :meth:`_seen` has seen them): the ends of the
-        straight leg between their steps onto the coarse ring (a point's own position where
-        it takes none) and the length from ``a`` over that leg to ``b`` (inf where neither
-        steps)."""
-        qa, qb = a.copy(), b.copy()
-        stepped = np.zeros(len(a), bool)
-        for k in range(len(a)):
-            for q, point in ((qa, a), (qb, b)):
-                step = self._stepping.get((float(point[k][0]), float(point[k][1])))
-                if step is not None:
-                    q[k] = step
-                    stepped[k] = True
+    def _stepping(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each point's step onto the coarse ring (the point itself where it takes none)
+        and whether it takes one (after :meth:`_seen` has seen the points)."""
+        steps = points.copy()
+        stepping = np.zeros(len(points), bool)
+        for k, point in enumerate(points):
+            found = self._steps.get((float(point[0]), float(point[1])))
+            if found is not None:
+                steps[k], stepping[k] = found[0], True
+        return steps, stepping
+
+    @staticmethod
+    def _stepped(a, b, qa, qb, stepping) -> np.ndarray:
+        """Length (m) from ``a`` over its step ``qa``, straight to ``b``'s step ``qb`` and
+        on to ``b`` (inf where neither end steps)."""
         length = np.hypot(*(a - qa).T) + np.hypot(*(qa - qb).T) + np.hypot(*(qb - b).T)
-        return qa, qb, np.where(stepped, length, np.inf)
+        return np.where(stepping, length, np.inf)
 
     def _step(self, point: np.ndarray, node: int) -> np.ndarray:
         """The step onto the coarse ring that ``point``'s way to ``node`` takes, ``(0, 2)``
@@ -255,7 +254,9 @@ class ShortestPaths:
         result[i[seen], j[seen]] = result[j[seen], i[seen]] = straight[seen]
         # a point by an arc may see past it from its step onto the coarse ring
         i, j = i[~seen], j[~seen]
-        qa, qb, stepped = self._stepped(points[i], points[j])
+        steps, stepping = self._stepping(points)
+        qa, qb = steps[i], steps[j]
+        stepped = self._stepped(points[i], points[j], qa, qb, stepping[i] | stepping[j])
         shorter = stepped < result[i, j]
         shorter[shorter] = self.sees(qa[shorter], qb[shorter])
         i, j = i[shorter], j[shorter]
@@ -281,9 +282,9 @@ class ShortestPaths:
         if self.sees(a, b)[0]:
             return np.array([a, b])
         total, first, last = self._through_nodes(a[None], b[None])
-        qa, qb, stepped = self._stepped(a[None], b[None])
-        if stepped[0] < total[0, 0] and self.sees(qa, qb)[0]:
-            legs = [a] + [q for q, end in ((qa[0], a), (qb[0], b)) if not np.array_equal(q, end)] + [b]
+        (qa, qb), stepping = self._stepping(np.stack([a, b]))
+        if self._stepped(a, b, qa, qb, stepping.any()) < total[0, 0] and self.sees(qa, qb)[0]:
+            legs = [a] + [q for q, end in ((qa, a), (qb, b)) if not np.array_equal(q, end)] + [b]
             return np.array(legs)
         if not np.isfinite(total[0, 0]):
             raise ValueError("no path inside the region joins these points")
