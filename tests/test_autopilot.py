@@ -28,7 +28,7 @@ from sprayplan.vehicle.autopilot import (
     schedule,
 )
 from sprayplan.vehicle.mission import MissionOptions
-from sprayplan.vehicle.scurve import Limits, _segment_at, profile, snap_limit
+from sprayplan.vehicle.scurve import CONSTANT, RISE, Limits, profile, snap_limit
 
 FIELD = Field.from_local([(0, 0), (60, 0), (60, 40), (0, 40)])
 LIMITS = Limits(2.0, 2.5, 1.0, snap_limit(1.0, 0.15))
@@ -234,6 +234,21 @@ def test_the_flown_report_is_the_flight_of_the_mission_with_its_holds(spray_spee
     assert report.flight.corner_cut == fresh.corner_cut
 
 
+def _segment_reference(kind, s, duration, jerk, a0, v0, p0):
+    """One jerk segment ``s`` seconds in, evaluated on its own (constant jerk, or eased in or
+    out along half a cosine): the reference for :meth:`Profile.at`."""
+    base_a, base_v, base_p = a0, v0 + a0 * s, p0 + v0 * s + 0.5 * a0 * s * s
+    if kind == CONSTANT or duration <= 0:
+        return base_a + jerk * s, base_v + 0.5 * jerk * s * s, base_p + jerk * s**3 / 6.0
+    k, half, sign = duration / math.pi, 0.5 * jerk, -1.0 if kind == RISE else 1.0
+    phase = s / k
+    return (
+        base_a + half * (s + sign * k * np.sin(phase)),
+        base_v + half * (0.5 * s * s - sign * k * k * (np.cos(phase) - 1.0)),
+        base_p + half * (s**3 / 6.0 + sign * k * k * (s - k * np.sin(phase))),
+    )
+
+
 @settings(deadline=None, max_examples=40)
 @given(st.floats(0.01, 300.0), st.floats(0.5, 12.0), st.floats(0.3, 5.0), st.integers(0, 2**32 - 1))
 def test_a_leg_sampled_at_once_is_each_sample_in_its_own_segment(length, speed, accel, seed):
@@ -242,7 +257,7 @@ def test_a_leg_sampled_at_once_is_each_sample_in_its_own_segment(length, speed, 
     position, velocity, acceleration = leg.at(t)
     for k, moment in enumerate(np.clip(t, 0.0, leg.duration)):
         segment = min(int(np.searchsorted(leg.starts, moment, side="right")) - 1, len(leg.kinds) - 1)
-        a, v, p = _segment_at(
+        a, v, p = _segment_reference(
             leg.kinds[segment],
             np.array([moment - leg.starts[segment]]),
             leg.durations[segment],

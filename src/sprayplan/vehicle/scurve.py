@@ -94,30 +94,16 @@ def _constant_acceleration_time(am: float, jm: float, tj: float, vm: float, leng
 
 def _segment_end(kind: int, duration: float, jerk: float, a0: float, v0: float, p0: float):
     """Acceleration, speed and position at the end of one jerk segment."""
-    a, v, p = _segment_at(kind, np.array([duration]), duration, jerk, a0, v0, p0)
+    one = np.array([duration])
+    a, v, p = _segments_at(np.array([kind]), one, one, np.array([jerk]), a0, v0, p0)
     return float(a[0]), float(v[0]), float(p[0])
 
 
-def _segment_at(kind: int, s: np.ndarray, duration: float, jerk: float, a0: float, v0: float, p0: float):
-    """Acceleration, speed and position ``s`` seconds into a segment (arrays)."""
-    base_a = a0
-    base_v = v0 + a0 * s
-    base_p = p0 + v0 * s + 0.5 * a0 * s * s
-    if kind == CONSTANT or duration <= 0:
-        return base_a + jerk * s, base_v + 0.5 * jerk * s * s, base_p + jerk * s**3 / 6.0
-    k = duration / math.pi
-    half = 0.5 * jerk
-    phase = s / k
-    sign = -1.0 if kind == RISE else 1.0
-    a = base_a + half * (s + sign * k * np.sin(phase))
-    v = base_v + half * (0.5 * s * s - sign * k * k * (np.cos(phase) - 1.0))
-    p = base_p + half * (s**3 / 6.0 + sign * k * k * (s - k * np.sin(phase)))
-    return a, v, p
-
-
 def _segments_at(kinds, s, durations, jerks, a0, v0, p0):
-    """:func:`_segment_at` for samples each in its own segment (arrays of one length),
-    computed with the same operations, element by element."""
+    """Acceleration, speed and position ``s`` seconds into a jerk segment, for samples each
+    in its own segment (``kinds``, ``durations``, ``jerks`` and the segment's starting
+    state ``a0``, ``v0``, ``p0`` per sample): constant jerk, or for a rise or fall the jerk
+    eased in or out along half a cosine."""
     base_a = a0
     base_v = v0 + a0 * s
     base_p = p0 + v0 * s + 0.5 * a0 * s * s
