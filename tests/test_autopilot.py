@@ -15,7 +15,7 @@ from sprayplan.core.field import Field
 from sprayplan.core.plan import Plan
 from sprayplan.errors import InputError
 from sprayplan.evaluate import evaluate
-from sprayplan.evaluate.flown import flown_figures, flown_report, recommend_spray_speed_min
+from sprayplan.evaluate.flown import flown_figures, flown_report, judged, recommend_spray_speed_min
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
 from sprayplan.vehicle.autopilot import (
@@ -232,6 +232,10 @@ def test_the_flown_report_is_the_flight_of_the_mission_with_its_holds(spray_spee
     for name in ("points", "altitudes", "speed", "time", "commanded", "pumping", "reached"):
         np.testing.assert_array_equal(getattr(report.flight, name), getattr(fresh, name))
     assert report.flight.corner_cut == fresh.corner_cut
+    # and its figures (each run of the pump judged once) are the fresh flight's, judged afresh
+    assert report.figures == judged(plan, fresh)
+    advised = fly(plan, model=AutopilotModel(spray_speed_min=report.advice), holds=report.holds)
+    assert report.advised == judged(plan, advised)
 
 
 def _segment_reference(kind, s, duration, jerk, a0, v0, p0):

@@ -55,3 +55,36 @@ def test_erosion_keeps_the_footprint_inside():
 def test_footprint_scales_with_root_of_altitude():
     f = GroundFootprint(4.0, 2.0, 1.0).at_altitude(1.0, 4.0)
     assert (f.semi_x, f.semi_y, f.heading) == pytest.approx((2.0, 1.0, 1.0))
+
+
+def test_threads_asking_for_one_erosion_share_one_computation():
+    # the judge erodes a field in a thread beside the flight that needs the same region
+    import threading
+    import time
+
+    from sprayplan.geometry.footprint import _kept
+
+    calls = []
+
+    @_kept(maxsize=2)
+    def slow(x):
+        calls.append(x)
+        time.sleep(0.2)
+        if x < 0:
+            raise ValueError(x)
+        return x * 2
+
+    answers = []
+    threads = [threading.Thread(target=lambda: answers.append(slow(3))) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert answers == [6, 6, 6, 6] and calls == [3]
+    with pytest.raises(ValueError):
+        slow(-1)
+    with pytest.raises(ValueError):  # a failure is not kept: asked again, computed again
+        slow(-1)
+    assert calls == [3, -1, -1]
+    slow(4), slow(5), slow(3)  # two kept: 3 was pushed out by 4 and 5
+    assert calls == [3, -1, -1, 4, 5, 3]

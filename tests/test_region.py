@@ -2,11 +2,11 @@
 
 import numpy as np
 import shapely
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
-from sprayplan.geometry.region import convex_offset, convex_ring, erode, reachable
+from sprayplan.geometry.region import ARC_SAFETY, convex_offset, convex_ring, erode, reachable, segments_of
 
 from .conftest import convex_polygons, inradius
 
@@ -84,3 +84,24 @@ def test_non_convex_erosion_uses_geos():
     ell = Polygon([(0, 0), (20, 0), (20, 8), (8, 8), (8, 20), (0, 20)])
     eroded = erode(ell, 2.0)
     assert eroded.area > 0 and not eroded.difference(ell.buffer(-2.0)).area
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from([300, 1500]), st.floats(0.5, 3.0))
+def test_a_noisy_gnss_boundary_erodes_deep_enough_and_no_deeper_than_needed(seed, count, radius):
+    # a field's edge traced by GNSS fixes a few centimetres apart with millimetres of noise:
+    # GEOS simplifies such a boundary when it erodes it, and may leave points too close
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0.0, 2.0 * np.pi, count))
+    bumps = 1.0 + 0.2 * np.sin(3.0 * t + rng.uniform(0, 6))  # star-like, non-convex
+    ring = np.column_stack([40.0 * bumps * np.cos(t), 25.0 * bumps * np.sin(t)])
+    field = Polygon(ring + rng.normal(0.0, 0.003, ring.shape))
+    assume(field.is_valid)
+    eroded = erode(field, radius)
+    assert field.covers(eroded)
+    depth = shapely.distance(shapely.points(shapely.get_coordinates(eroded)), field.exterior)
+    assert depth.min() >= radius * (1.0 - 1e-9)  # every vertex (its chords: ARC_SAFETY)
+    # and it keeps all ground deeper than the chords' margin and GEOS's 1 % simplification
+    # need: what no segment's disc of radius 1.011 ARC_SAFETY r reaches
+    edges = segments_of(field.exterior)
+    deeper = field.difference(shapely.union_all(shapely.buffer(edges, 1.011 * ARC_SAFETY * radius)))
+    assert deeper.difference(eroded).area <= 1e-6 * field.area

@@ -296,13 +296,18 @@ def _cv(values: np.ndarray) -> float:
     return float(values.std() / mean) if mean > 0 else math.nan
 
 
+def interior_field(plan: Plan) -> BaseGeometry:
+    """The interior ``M'' = erode(M, 2 r)`` of ``plan``'s field (kept by the erosion's cache)."""
+    return erode(plan.field.polygon, plan.footprint.scaled(2.0))
+
+
 def dose_figures(plan: Plan, dose: DoseMap) -> DoseFigures:
     """The dose figures of ``dose`` (from :func:`plan_dose` or :func:`track_dose`) over
     ``plan``'s field."""
     target = plan.field.target
     reach = reachable(target, plan.footprint)
     eroded = shapely.intersection(erode(plan.field.polygon, plan.footprint), reach)
-    interior = shapely.intersection(erode(plan.field.polygon, plan.footprint.scaled(2.0)), reach)
+    interior = shapely.intersection(interior_field(plan), reach)
     values = dose.values
     in_reach, in_eroded = dose.inside(reach), dose.inside(eroded)
     in_interior, in_target = dose.inside(interior), dose.inside(target)

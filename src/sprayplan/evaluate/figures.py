@@ -11,6 +11,7 @@ distances in m, times in s.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -34,7 +35,7 @@ from ..geometry.footprint import erode as erode_by
 from ..geometry.footprint import reachable as reachable_by
 from ..geometry.polyline import heading_changes, path_length
 from ..vehicle.flight import Vehicle, flight_time
-from .dose import DoseFigures, planned_dose
+from .dose import DoseFigures, interior_field, planned_dose
 
 TURN_THRESHOLD_DEG = 10.0
 """A vertex where the heading changes by more than this counts as a turn."""
@@ -170,6 +171,15 @@ def evaluate_flights(
     )
 
 
+def judged_regions(plan: Plan) -> None:
+    """Erode ``plan``'s field into the regions its judging asks for (``M'``, the reachable
+    target and the dose's ``M''``), once each: kept by the erosions' cache, so a thread may
+    compute them beside the rest of the judging."""
+    erode_by(plan.field.polygon, plan.footprint)
+    reachable_by(plan.field.target, plan.footprint)
+    interior_field(plan)
+
+
 def evaluate(plan: Plan, vehicle: Vehicle | None = None, dose: bool = False) -> Figures:
     """All figures of ``plan`` and its pieces (every mission it flies) over the field and
     its target; the vehicle defaults to the plan's cruise speed. With ``dose``, also the
@@ -177,9 +187,12 @@ def evaluate(plan: Plan, vehicle: Vehicle | None = None, dose: bool = False) -> 
     proportional to ground speed, sprays nothing)."""
     vehicle = vehicle or Vehicle(speed=plan.speed)
     flights = [Flight(m.waypoints, m.spray, m.altitudes) for m in plan.missions]
-    figures = evaluate_flights(
-        flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
-    )
+    with ThreadPoolExecutor(max_workers=1) as beside:
+        if dose:  # GEOS frees the GIL: the dose's M'' is eroded while M' is (a dense field's takes as long)
+            beside.submit(interior_field, plan)
+        figures = evaluate_flights(
+            flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
+        )
     if dose and (found := planned_dose(plan)) is not None:
         figures = replace(figures, dose=found[1])
     return figures

@@ -21,6 +21,9 @@ from ..vehicle.autopilot import AutopilotModel, FlownPath, fly
 from ..vehicle.flight import Vehicle
 from ..vehicle.mission import MissionOptions, mission_flight, mission_holds
 
+ADVICE_TOLERANCE = 1e-3
+"""The advised ``SPRAY_SPEED_MIN`` loses at most this share of reachable coverage."""
+
 
 @dataclass(frozen=True)
 class FlownFigures:
@@ -99,12 +102,33 @@ def judged(plan: Plan, flown: FlownPath, same_path: FlownFigures | None = None) 
     )
 
 
+class _Pumped:
+    """One flight with its pump run by different ``SPRAY_SPEED_MIN`` settings, each distinct
+    run of the pump judged once: a setting often pauses it nowhere another does not."""
+
+    def __init__(self, plan: Plan, flown: FlownPath) -> None:
+        self._plan, self._flown = plan, flown
+        self._judged: list[tuple[np.ndarray, FlownFigures]] = []
+
+    def flight(self, model: AutopilotModel) -> FlownPath:
+        return self._flown.with_pump(model)
+
+    def figures(self, model: AutopilotModel) -> FlownFigures:
+        path = self.flight(model)
+        for pumping, figures in self._judged:
+            if np.array_equal(pumping, path.pumping):
+                return figures
+        figures = judged(self._plan, path, self._judged[0][1] if self._judged else None)
+        self._judged.append((path.pumping, figures))
+        return figures
+
+
 def recommend_spray_speed_min(
     plan: Plan,
     vehicle: Vehicle | None = None,
     model: AutopilotModel | None = None,
     holds: np.ndarray | None = None,
-    tolerance: float = 1e-3,
+    tolerance: float = ADVICE_TOLERANCE,
     flown: FlownPath | None = None,
 ) -> tuple[float, FlownFigures]:
     """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight loses less than
@@ -112,9 +136,13 @@ def recommend_spray_speed_min(
     (``flown``: the model's flight of ``plan`` with these holds, when already flown)."""
     model = model or AutopilotModel()
     flown = fly(plan, vehicle, model, holds) if flown is None else flown
-    best = judged(plan, flown.with_pump(replace(model, spray_speed_min=0.0)))
+    return _recommend(_Pumped(plan, flown), model, tolerance)
+
+
+def _recommend(pumped: _Pumped, model: AutopilotModel, tolerance: float) -> tuple[float, FlownFigures]:
+    best = pumped.figures(replace(model, spray_speed_min=0.0))
     for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = judged(plan, flown.with_pump(replace(model, spray_speed_min=candidate)), best)
+        figures = pumped.figures(replace(model, spray_speed_min=candidate))
         if figures.coverage_reachable >= best.coverage_reachable - tolerance:
             return candidate, figures
     return 0.0, best
@@ -140,6 +168,7 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     model = AutopilotModel(spray_speed_min=spray_speed_min)
     # finding the holds flew this mission already: only its pump runs again (and for the advice)
     kept = mission_flight(plan, options)
-    flight = kept.with_pump(model) if kept is not None else fly(plan, model=model, holds=holds)
-    advice, advised = recommend_spray_speed_min(plan, model=model, holds=holds, flown=flight)
-    return FlownReport(judged(plan, flight, advised), holds, advice, advised, flight)
+    pumped = _Pumped(plan, kept if kept is not None else fly(plan, model=model, holds=holds))
+    advice, advised = _recommend(pumped, model, ADVICE_TOLERANCE)
+    figures = pumped.figures(model)
+    return FlownReport(figures, holds, advice, advised, pumped.flight(model))

@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,7 +106,43 @@ def sweep(geometry: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     return apply(np.linalg.inv(t), swept)
 
 
-@functools.lru_cache(maxsize=64)
+def _kept(maxsize: int) -> Callable[[Callable], Callable]:
+    """Keep a function's results for its last ``maxsize`` arguments, as ``lru_cache`` does,
+    computed once even when threads ask at the same time: a judge erodes a dense field in
+    a thread beside the flight that needs the same region, and two erosions of a
+    10,000-vertex field cost a second."""
+
+    def decorate(function: Callable) -> Callable:
+        lock = threading.Lock()
+        kept: OrderedDict[tuple, Future] = OrderedDict()
+
+        @functools.wraps(function)
+        def wrapper(*args):
+            with lock:
+                future = kept.get(args)
+                mine = future is None
+                if mine:
+                    future = kept[args] = Future()
+                    if len(kept) > maxsize:
+                        kept.popitem(last=False)
+                else:
+                    kept.move_to_end(args)
+            if mine:
+                try:
+                    future.set_result(function(*args))
+                except BaseException as error:
+                    future.set_exception(error)
+                    with lock:
+                        if kept.get(args) is future:
+                            del kept[args]
+            return future.result()
+
+        return wrapper
+
+    return decorate
+
+
+@_kept(maxsize=64)
 def erode(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Where the footprint's centre may be so that the footprint stays inside ``polygon``
     (kept for the last fields asked: the judge asks once per flight it judges)."""
@@ -112,7 +152,7 @@ def erode(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     return apply(np.linalg.inv(t), erode_disc(apply(t, polygon), footprint.inscribed_radius))
 
 
-@functools.lru_cache(maxsize=64)
+@_kept(maxsize=64)
 def reachable(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Everything a footprint that stays inside ``polygon`` can wet (its opening; kept as
     :func:`erode` is)."""

@@ -139,36 +139,49 @@ def segments_of(lines: BaseGeometry) -> np.ndarray:
     return shapely.linestrings(np.concatenate(ends)) if ends else np.empty(0, object)
 
 
-def _distances_to(points: np.ndarray, lines: BaseGeometry) -> np.ndarray:
-    """Distance (m) from each point ``(M, 2)`` to the nearest of ``lines``' segments, found
-    through a tree of the segments (``shapely.distance`` to one geometry of ``N`` vertices
-    costs ``O(N)`` per point)."""
-    tree = shapely.STRtree(segments_of(lines))
-    (which, _), found = tree.query_nearest(shapely.points(points), return_distance=True, all_matches=False)
-    result = np.full(len(points), np.inf)
-    np.minimum.at(result, which, found)
-    return result
+class _BoundaryDistance:
+    """Distance (m) from points to the nearest segment of a boundary, through one tree of
+    its segments (``shapely.distance`` to one geometry of ``N`` vertices costs ``O(N)`` per
+    point)."""
+
+    def __init__(self, lines: BaseGeometry) -> None:
+        self._tree = shapely.STRtree(segments_of(lines))
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Distances of ``(M, 2)`` points."""
+        (which, _), found = self._tree.query_nearest(
+            shapely.points(points), return_distance=True, all_matches=False
+        )
+        result = np.full(len(points), np.inf)
+        np.minimum.at(result, which, found)
+        return result
+
+
+OVERSHOOT = 0.05
+"""A round that corrects a shortfall adds this much more: GEOS's next erosion simplifies
+again, a little elsewhere (about 0.4 % of the shortfall on a noisy GNSS boundary), and a
+third erosion of a dense field costs as much as the first."""
 
 
 def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
     """GEOS's erosion of a non-convex polygon, made conservative: every point at least
     ``radius`` from the boundary. The distance is raised by :data:`ARC_SAFETY` for the
     chords round reflex corners, and by any shortfall of a vertex (GEOS simplifies its input
-    by up to 1 % of the distance) until there is none (three rounds at most). Parts whose
-    interior point is not ``radius`` deep are GEOS artefacts and dropped."""
-    boundary = shapely.boundary(polygon)
+    by up to 1 % of the distance), plus :data:`OVERSHOOT` of it, until there is none (three
+    rounds at most). Parts whose interior point is not ``radius`` deep are GEOS artefacts
+    and dropped."""
+    depth_of = _BoundaryDistance(shapely.boundary(polygon))
     distance = radius * ARC_SAFETY
     for _ in range(3):
         eroded = shapely.buffer(polygon, -distance, quad_segs=QUAD_SEGS)
         if eroded.is_empty:
             return Polygon()
-        depth = float(_distances_to(shapely.get_coordinates(eroded), boundary).min())
-        shortfall = radius * ARC_SAFETY - depth
+        shortfall = radius * ARC_SAFETY - float(depth_of(shapely.get_coordinates(eroded)).min())
         if shortfall <= 1e-9 * radius:
             break
-        distance += shortfall
+        distance += shortfall * (1.0 + OVERSHOOT)
     parts = polygons_of(eroded)
-    depths = _distances_to(shapely.get_coordinates([p.representative_point() for p in parts]), boundary)
+    depths = depth_of(shapely.get_coordinates([p.representative_point() for p in parts]))
     kept = [p for p, d in zip(parts, depths, strict=True) if d >= radius * (1.0 - 1e-6)]
     if len(kept) == len(parts):
         return eroded

@@ -247,8 +247,11 @@ def plan_to_geojson(plan: Plan, figures: Figures | None = None) -> dict:
 
 
 def write_plan(plan: Plan, path: str | Path, figures: Figures | None = None) -> Path:
-    """Write the plan as GeoJSON, atomically."""
-    return write_text(path, json.dumps(plan_to_geojson(plan, figures), indent=1) + "\n")
+    """Write the plan as GeoJSON, atomically: one feature a line (an indented dense field
+    boundary would take a line per number, and Python's indenting encoder ten times as long)."""
+    features = plan_to_geojson(plan, figures)["features"]
+    lines = ",\n".join(json.dumps(feature) for feature in features)
+    return write_text(path, '{"type": "FeatureCollection", "features": [\n' + lines + "\n]}\n")
 
 
 def read_plan(path: str | Path) -> Plan:

@@ -73,6 +73,7 @@ def holds_and_flight(
     if hold <= 0 or not len(candidates):
         return holds, None
     model = replace(model or AutopilotModel(), spray_speed_min=0.0)
+    flight = fly(plan, model=model, holds=holds)  # first: a judge may be eroding the field beside it
     target = plan.field.target
     drawn = sprayed_region(plan.waypoints, plan.spray, plan.footprint, plan.altitudes, plan.altitude)
     reach_region = reachable(target, plan.footprint)
@@ -83,9 +84,9 @@ def holds_and_flight(
     reach = (
         max(plan.footprint.semi_x, plan.footprint.semi_y) + model.wpnav_radius
     )  # m, corner to what it affects
-    flight = None
-    for _ in range(MAX_ROUNDS):
-        flight = fly(plan, model=model, holds=holds)
+    for round_ in range(MAX_ROUNDS):
+        if round_:
+            flight = fly(plan, model=model, holds=holds)
         wet = flight.track.wet(plan.footprint, plan.altitude)
         spilled = [p for p in polygons_of(shapely.difference(wet, allowed)) if p.area > min_area]
         dry = sorted(polygons_of(shapely.difference(wanted, wet)), key=lambda p: -p.area)

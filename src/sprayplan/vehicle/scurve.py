@@ -92,13 +92,6 @@ def _constant_acceleration_time(am: float, jm: float, tj: float, vm: float, leng
     return max(min(by_speed, by_length), 0.0)
 
 
-def _segment_end(kind: int, duration: float, jerk: float, a0: float, v0: float, p0: float):
-    """Acceleration, speed and position at the end of one jerk segment."""
-    one = np.array([duration])
-    a, v, p = _segments_at(np.array([kind]), one, one, np.array([jerk]), a0, v0, p0)
-    return float(a[0]), float(v[0]), float(p[0])
-
-
 def _segments_at(kinds, s, durations, jerks, a0, v0, p0):
     """Acceleration, speed and position ``s`` seconds into a jerk segment, for samples each
     in its own segment (``kinds``, ``durations``, ``jerks`` and the segment's starting
@@ -172,26 +165,28 @@ def profile(length: float, limits: Limits) -> Profile:
     jm, tj, t2, t4 = _acceleration_phase(limits, 0.5 * length)
     accel = [(RISE, tj, jm), (CONSTANT, t2, jm), (FALL, tj, jm), (CONSTANT, t4, 0.0)]
     accel += [(RISE, tj, -jm), (CONSTANT, t2, -jm), (FALL, tj, -jm)]
-    state = (0.0, 0.0, 0.0)
-    for kind, duration, jerk in accel:
-        state = _segment_end(kind, duration, jerk, *state)
-    _, peak, accel_distance = state
-    cruise = max(0.0, (length - 2.0 * accel_distance) / peak) if peak > 0 else 0.0
     decel = [(RISE, tj, -jm), (CONSTANT, t2, -jm), (FALL, tj, -jm), (CONSTANT, t4, 0.0)]
     decel += [(RISE, tj, jm), (CONSTANT, t2, jm), (FALL, tj, jm)]
-    segments = [*accel, (CONSTANT, cruise, 0.0), *decel]
-    states = []
-    state = (0.0, 0.0, 0.0)
-    for kind, duration, jerk in segments:
-        states.append(state)
-        state = _segment_end(kind, duration, jerk, *state)
+    segments = [*accel, (CONSTANT, 0.0, 0.0), *decel]  # the cruise's duration is found below
+    kinds = tuple(k for k, _, _ in segments)
     durations = np.array([d for _, d, _ in segments])
+    jerks = np.array([j for _, _, j in segments])
+    # each segment's change from rest (the cruise's is none), then chained from its start state
+    changes = _segments_at(np.array(kinds), durations, durations, jerks, 0.0, 0.0, 0.0)
+    da, dv, dp = (change.tolist() for change in changes)
+    states = [(0.0, 0.0, 0.0)]
+    for i, d in enumerate(durations.tolist()):
+        a, v, p = states[-1]
+        if i == len(accel):
+            peak, accel_distance = v, p
+            d = durations[i] = max(0.0, (length - 2.0 * accel_distance) / peak) if peak > 0 else 0.0
+        states.append((a + da[i], v + a * d + dv[i], p + v * d + 0.5 * a * d * d + dp[i]))
     return Profile(
         float(length),
-        tuple(k for k, _, _ in segments),
+        kinds,
         durations,
-        np.array([j for _, _, j in segments]),
+        jerks,
         np.concatenate([[0.0], np.cumsum(durations)]),
-        np.array(states),
+        np.array(states[:-1]),
         float(peak),
     )
