@@ -107,31 +107,32 @@ class DoseMap:
 def _segment_dose(
     xs: np.ndarray,
     ys: np.ndarray,
-    a: np.ndarray,
-    b: np.ndarray,
+    a: tuple[float, float],
+    b: tuple[float, float],
+    to_circle: tuple[float, float, float, float],
     footprint: GroundFootprint,
     pattern: LateralPattern | None,
 ) -> np.ndarray:
     """Integral of the deposit density along the segment ``a``-``b`` (m) at the grid
-    ``xs`` x ``ys`` (m): ``(len(ys), len(xs))``, in 1/m."""
-    t = footprint.to_circle_matrix()
+    ``xs`` x ``ys`` (m): ``(len(ys), len(xs))``, in 1/m; ``to_circle`` is the footprint's
+    :meth:`~sprayplan.geometry.footprint.GroundFootprint.to_circle_matrix` by rows."""
+    t00, t01, t10, t11 = to_circle
     radius = footprint.inscribed_radius if pattern is None else pattern.half_width
-    pa, pb = t @ a, t @ b
-    along = pb - pa
-    plane_length = float(np.hypot(*along))
+    gx, gy = b[0] - a[0], b[1] - a[1]
+    px, py = t00 * gx + t01 * gy, t10 * gx + t11 * gy
+    plane_length = math.hypot(px, py)
     if plane_length <= 1e-12:
         return np.zeros((len(ys), len(xs)))
-    tangent = along / plane_length
-    normal = np.array([-tangent[1], tangent[0]])
-    dx, dy = np.meshgrid(xs - a[0], ys - a[1])
-    px, py = t[0, 0] * dx + t[0, 1] * dy, t[1, 0] * dx + t[1, 1] * dy  # in the circle plane
-    u = px * tangent[0] + py * tangent[1]
-    d = px * normal[0] + py * normal[1]
+    tx, ty = px / plane_length, py / plane_length
+    # along (u) and across (d) the leg in the circle plane: each is linear in the cell's
+    # ground offset from ``a``, so a column's part plus a row's part
+    dx, dy = xs - a[0], (ys - a[1])[:, None]
+    u = (tx * t00 + ty * t10) * dx + (tx * t01 + ty * t11) * dy
+    d = (tx * t10 - ty * t00) * dx + (tx * t11 - ty * t01) * dy
     chord = np.sqrt(np.clip(radius * radius - d * d, 0.0, None))
     inside = np.clip(np.minimum(u + chord, plane_length) - np.maximum(u - chord, 0.0), 0.0, None)
     if pattern is None:
-        ground_length = float(np.hypot(*(b - a)))
-        return inside * (ground_length / plane_length) / footprint.area()
+        return inside * (math.hypot(gx, gy) / plane_length / footprint.area())
     density = np.divide(pattern(d), 2.0 * chord, out=np.zeros_like(d), where=chord > 1e-9 * radius)
     return inside * density
 
@@ -201,17 +202,20 @@ def deposit(
             shape = footprint.scaled(scale)
             shaped = None if pattern is None else pattern.scaled(scale)
             reach = max(shape.semi_x, shape.semi_y) if shaped is None else shaped.half_width
+            to_circle = tuple(shape.to_circle_matrix().ravel().tolist())
             for start, stop in zip(run[:-1], run[1:], strict=True):
                 # a long diagonal leg's box would hold most of the raster: its pieces' boxes hug it
                 pieces = max(1, math.ceil(float(np.hypot(*(stop - start))) / (4.0 * reach)))
                 ends = start + np.linspace(0.0, 1.0, pieces + 1)[:, None] * (stop - start)
-                for a, b in zip(ends[:-1], ends[1:], strict=True):
+                for a, b in zip(ends[:-1].tolist(), ends[1:].tolist(), strict=True):
                     i0 = max(0, int(math.floor((min(a[0], b[0]) - reach - x_min) / resolution)))
                     i1 = min(nx, int(math.ceil((max(a[0], b[0]) + reach - x_min) / resolution)) + 1)
                     j0 = max(0, int(math.floor((min(a[1], b[1]) - reach - y_min) / resolution)))
                     j1 = min(ny, int(math.ceil((max(a[1], b[1]) + reach - y_min) / resolution)) + 1)
                     if i0 < i1 and j0 < j1:
-                        values[j0:j1, i0:i1] += _segment_dose(xs[i0:i1], ys[j0:j1], a, b, shape, shaped)
+                        values[j0:j1, i0:i1] += _segment_dose(
+                            xs[i0:i1], ys[j0:j1], a, b, to_circle, shape, shaped
+                        )
     return DoseMap(x_min, y_min, resolution, values * spacing, spacing)
 
 
