@@ -61,27 +61,51 @@ def _drop_repeats(ring: np.ndarray) -> np.ndarray:
 def _turn_offsets(ring: np.ndarray) -> np.ndarray:
     """Distance (m) of each vertex from the chord of its neighbours; > 0 means a reflex turn
     in a counter-clockwise ring."""
-    prev = cyclic_previous(ring)
-    nxt = cyclic_next(ring)
+    return _offsets_from_chords(cyclic_previous(ring), ring, cyclic_next(ring))
+
+
+def _offsets_from_chords(prev: np.ndarray, vertex: np.ndarray, nxt: np.ndarray) -> np.ndarray:
     chord = nxt - prev
-    rel = ring - prev
+    rel = vertex - prev
     length = np.maximum(np.hypot(chord[:, 0], chord[:, 1]), 1e-300)
     return (chord[:, 0] * rel[:, 1] - chord[:, 1] * rel[:, 0]) / length
 
 
 def _drop_collinear(ring: np.ndarray) -> np.ndarray:
-    """Drop vertices on the line through their neighbours and shallow inward dents.
+    """Drop vertices on the line through their neighbours and shallow inward dents, the
+    first such vertex round the ring at a time until none is left (or three vertices).
 
     Outward (convex) vertices are kept however flat they are: dropping one would cut a
-    corner off the field and move the plan's boundary."""
+    corner off the field and move the plan's boundary. Dropping a vertex changes only its
+    neighbours' offsets, so the walk steps back to them (a GNSS trace of 10,000 fixes
+    drops a thousand dents)."""
     scale = _scale(ring)
-    while len(ring) > 3:
-        offsets = _turn_offsets(ring)
-        removable = (np.abs(offsets) <= 1e-9 * scale) | ((offsets > 0) & (offsets <= DENT_TOLERANCE_M))
-        if not removable.any():
-            break
-        ring = np.delete(ring, int(np.flatnonzero(removable)[0]), axis=0)
-    return ring
+    count = len(ring)
+    if count <= 3:
+        return ring
+    offsets = _turn_offsets(ring).tolist()
+
+    def removable(offset: float) -> bool:
+        return abs(offset) <= 1e-9 * scale or 0 < offset <= DENT_TOLERANCE_M
+
+    before = [count - 1, *range(count - 1)]
+    after = [*range(1, count), 0]
+    alive = [True] * count
+    left = count
+    i = 0
+    while left > 3 and i < count:
+        if not (alive[i] and removable(offsets[i])):
+            i += 1
+            continue
+        alive[i] = False
+        left -= 1
+        u, w = before[i], after[i]
+        after[u], before[w] = w, u
+        changed = [u, w]
+        found = _offsets_from_chords(ring[[before[u], u]], ring[changed], ring[[w, after[w]]])
+        offsets[u], offsets[w] = found.tolist()
+        i = min(i, u, w)
+    return ring[np.array(alive)]
 
 
 def clean_ring(coords: object, what: str = "field polygon", require_convex: bool = True) -> np.ndarray:

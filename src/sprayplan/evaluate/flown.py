@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from ..core.plan import Plan
 from ..core.track import TOLERANCE_M, Track
@@ -41,13 +42,16 @@ class FlownFigures:
     max_corner_cut_m: float | None = None
 
 
-def judge_track(plan: Plan, track: Track, same_path: FlownFigures | None = None) -> FlownFigures:
+def judge_track(
+    plan: Plan, track: Track, same_path: FlownFigures | None = None, wet: BaseGeometry | None = None
+) -> FlownFigures:
     """The figures of ``track``, a flight of ``plan`` (in its field's frame); its sampled
     path is measured as the polyline within :data:`~sprayplan.core.track.TOLERANCE_M` of the
     samples (the wet ground as in :meth:`~sprayplan.core.track.Track.wet`, the excursions to
     within that). ``same_path``: the figures of a flight along the very same positions (the
-    same flight with the pump run otherwise), whose excursions are this one's."""
-    wet = track.wet(plan.footprint, plan.altitude)
+    same flight with the pump run otherwise), whose excursions are this one's; ``wet``: the
+    ground it wets, when known."""
+    wet = track.wet(plan.footprint, plan.altitude) if wet is None else wet
     target = plan.field.target
     reach = reachable(target, plan.footprint)
     covered = robust(shapely.intersection, wet, target).area
@@ -87,15 +91,17 @@ def flown_figures(
     return judged(plan, fly(plan, vehicle, model, holds))
 
 
-def judged(plan: Plan, flown: FlownPath, same_path: FlownFigures | None = None) -> FlownFigures:
-    """The figures of the autopilot model's flight ``flown`` of ``plan`` (``same_path`` as
-    in :func:`judge_track`)."""
+def judged(
+    plan: Plan, flown: FlownPath, same_path: FlownFigures | None = None, wet: BaseGeometry | None = None
+) -> FlownFigures:
+    """The figures of the autopilot model's flight ``flown`` of ``plan`` (``same_path`` and
+    ``wet`` as in :func:`judge_track`)."""
     ds = np.hypot(*np.diff(flown.points, axis=0).T)
     sprayed = flown.pumping[:-1] & flown.pumping[1:]
     lost = flown.commanded[:-1] & ~sprayed
     starts = np.flatnonzero(lost & ~np.concatenate([[False], lost[:-1]]))
     return replace(
-        judge_track(plan, flown.track, same_path),
+        judge_track(plan, flown.track, same_path, wet),
         pump_paused_m=float(ds[lost].sum()),
         pauses=int(len(starts)),
         max_corner_cut_m=flown.corner_cut,
@@ -106,9 +112,11 @@ class _Pumped:
     """One flight with its pump run by different ``SPRAY_SPEED_MIN`` settings, each distinct
     run of the pump judged once: a setting often pauses it nowhere another does not."""
 
-    def __init__(self, plan: Plan, flown: FlownPath) -> None:
+    def __init__(self, plan: Plan, flown: FlownPath, wet: BaseGeometry | None = None) -> None:
+        """``wet``: the ground ``flown`` wets with its pump run as it is, when known."""
         self._plan, self._flown = plan, flown
         self._judged: list[tuple[np.ndarray, FlownFigures]] = []
+        self._wet = None if wet is None else (flown.pumping, wet)
 
     def flight(self, model: AutopilotModel) -> FlownPath:
         return self._flown.with_pump(model)
@@ -118,7 +126,8 @@ class _Pumped:
         for pumping, figures in self._judged:
             if np.array_equal(pumping, path.pumping):
                 return figures
-        figures = judged(self._plan, path, self._judged[0][1] if self._judged else None)
+        wet = self._wet[1] if self._wet and np.array_equal(self._wet[0], path.pumping) else None
+        figures = judged(self._plan, path, self._judged[0][1] if self._judged else None, wet)
         self._judged.append((path.pumping, figures))
         return figures
 
@@ -168,7 +177,10 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     model = AutopilotModel(spray_speed_min=spray_speed_min)
     # finding the holds flew this mission already: only its pump runs again (and for the advice)
     kept = mission_flight(plan, options)
-    pumped = _Pumped(plan, kept if kept is not None else fly(plan, model=model, holds=holds))
+    if kept is not None:
+        pumped = _Pumped(plan, kept.flight, kept.wet)
+    else:
+        pumped = _Pumped(plan, fly(plan, model=model, holds=holds))
     advice, advised = _recommend(pumped, model, ADVICE_TOLERANCE)
     figures = pumped.figures(model)
     return FlownReport(figures, holds, advice, advised, pumped.flight(model))

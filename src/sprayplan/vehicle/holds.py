@@ -15,10 +15,11 @@ never to pause here (``SPRAY_SPEED_MIN`` is advised separately).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from ..core.plan import Plan
 from ..geometry.coverage import sprayed_region
@@ -33,6 +34,15 @@ MIN_AREA_M2 = 0.02
 BUDGET = 1e-3
 """Share of the reachable area the flight may leave dry beyond what the plan does."""
 MAX_ROUNDS = 6
+
+
+@dataclass(frozen=True)
+class HeldFlight:
+    """The model's flight of a mission with its needed holds, the pump never pausing, and
+    the ground that flight wets (the plan's frame)."""
+
+    flight: FlownPath
+    wet: BaseGeometry
 
 
 def candidate_corners(plan: Plan) -> np.ndarray:
@@ -63,11 +73,11 @@ def holds_and_flight(
     model: AutopilotModel | None = None,
     budget: float = BUDGET,
     min_area: float = MIN_AREA_M2,
-) -> tuple[np.ndarray, FlownPath | None]:
+) -> tuple[np.ndarray, HeldFlight | None]:
     """:func:`needed_holds` and the model's flight with exactly those holds and the pump
-    never pausing (``None`` where the last round added holds, or nothing was flown): the
-    flight a mission with them flies, whose pump another ``SPRAY_SPEED_MIN`` re-runs
-    (:meth:`~sprayplan.vehicle.autopilot.FlownPath.with_pump`)."""
+    never pausing, with the ground it wets (``None`` where the last round added holds, or
+    nothing was flown): the flight a mission with them flies, whose pump another
+    ``SPRAY_SPEED_MIN`` re-runs (:meth:`~sprayplan.vehicle.autopilot.FlownPath.with_pump`)."""
     holds = np.zeros(len(plan.waypoints))
     candidates = candidate_corners(plan)
     if hold <= 0 or not len(candidates):
@@ -98,7 +108,7 @@ def holds_and_flight(
             pieces.append(piece)
             left -= piece.area
         if not pieces:
-            return holds, flight
+            return holds, HeldFlight(flight, wet)
         free = holds[candidates] == 0
         added = False
         for piece in pieces:
@@ -109,5 +119,5 @@ def holds_and_flight(
                 free[near[np.argmin(distance[near])]] = False
                 added = True
         if not added:
-            return holds, flight
+            return holds, HeldFlight(flight, wet)
     return holds, None

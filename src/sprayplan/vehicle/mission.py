@@ -28,8 +28,8 @@ import shapely
 
 from ..core.plan import Plan
 from ..errors import InputError
-from .autopilot import FlownPath, corner_stops, mission_path
-from .holds import holds_and_flight
+from .autopilot import corner_stops, mission_path
+from .holds import HeldFlight, holds_and_flight
 from .mavlink import mavlink
 
 FIRMWARES = ("ardupilot", "px4")
@@ -216,16 +216,17 @@ def mission_holds(plan: Plan, options: MissionOptions) -> np.ndarray:
     return np.where(corner_stops(plan, options.corner_hold_turn), float(options.corner_hold), 0.0)
 
 
-def mission_flight(plan: Plan, options: MissionOptions) -> FlownPath | None:
+def mission_flight(plan: Plan, options: MissionOptions) -> HeldFlight | None:
     """The autopilot model's flight of the mission with :func:`mission_holds`, the pump
-    never pausing, where finding the holds flew it already (``None`` otherwise)."""
+    never pausing, and the ground it wets, where finding the holds flew it already
+    (``None`` otherwise)."""
     if options.corner_hold <= 0 or options.hold_at != "needed":
         return None
     return _needed_holds(plan, float(options.corner_hold))[1]
 
 
 @lru_cache(maxsize=4)
-def _needed_holds(plan: Plan, hold: float) -> tuple[np.ndarray, FlownPath | None]:
+def _needed_holds(plan: Plan, hold: float) -> tuple[np.ndarray, HeldFlight | None]:
     """:func:`~sprayplan.vehicle.holds.holds_and_flight`, once per plan (plans are immutable
     and hashed by identity): every mission file written from a plan and its flown figures
     hold at the same corners (a few plans kept: each keeps its flight's samples)."""
