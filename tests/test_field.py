@@ -1,6 +1,8 @@
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 from sprayplan.core.field import Field, clean_ring
@@ -81,3 +83,26 @@ def test_geodetic_field_round_trips():
 def test_flat_outward_vertices_are_kept_so_the_field_does_not_shrink():
     ring = clean_ring([(0, 0), (5, -0.0004), (10, 0), (10, 10), (0, 10)])
     assert len(ring) == 5
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(4, 300), st.sampled_from([1e-4, 5e-4, 2e-3]))
+def test_dropping_dents_in_one_walk_drops_what_one_at_a_time_does(seed, count, noise):
+    # reference: drop the first removable vertex, recompute every offset, again
+    from sprayplan.core.field import DENT_TOLERANCE_M, _drop_collinear, _scale, _turn_offsets
+
+    def one_at_a_time(ring):
+        scale = _scale(ring)
+        while len(ring) > 3:
+            offsets = _turn_offsets(ring)
+            removable = (np.abs(offsets) <= 1e-9 * scale) | ((offsets > 0) & (offsets <= DENT_TOLERANCE_M))
+            if not removable.any():
+                break
+            ring = np.delete(ring, int(np.flatnonzero(removable)[0]), axis=0)
+        return ring
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0.0, 2.0 * np.pi, count))
+    ring = np.column_stack([10.0 * np.cos(t), 6.0 * np.sin(t)]) + rng.normal(0.0, noise, (count, 2))
+    if seed % 2:  # midpoints: exactly collinear vertices too
+        ring = np.insert(ring, np.arange(1, count), (ring[:-1] + ring[1:]) / 2.0, axis=0)
+    np.testing.assert_array_equal(_drop_collinear(ring), one_at_a_time(ring))
