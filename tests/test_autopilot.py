@@ -310,3 +310,18 @@ def test_the_pump_runs_as_the_sprayers_state_machine(seed, samples, minimum, on_
     model = AutopilotModel(spray_speed_min=minimum, turn_on_delay=on_delay, shut_off_delay=off_delay)
     expected = _sprayer_sample_by_sample(speed, time, commanded, model)
     np.testing.assert_array_equal(pump(speed, time, commanded, model), expected)
+
+
+def test_a_stops_overshoot_settles_within_its_window(monkeypatch):
+    # each held stop's overshoot is laid only over the samples before it has settled to
+    # 1e-19 of itself: the flight is the one with the overshoot laid over every later sample
+    import sprayplan.vehicle.autopilot as autopilot
+
+    field = Polygon([(0, 0), (30, 0), (30, 10), (10, 10), (10, 30), (0, 30)])
+    plan = sprayplan.plan(field, radius=2.5)
+    holds = np.where(corner_stops(plan, 30.0), 1.0, 0.0)
+    assert np.count_nonzero(holds) > 3
+    windowed = fly(plan, holds=holds)
+    monkeypatch.setattr(autopilot, "SETTLED", math.inf)
+    everywhere = fly(plan, holds=holds)
+    np.testing.assert_array_equal(windowed.points, everywhere.points)

@@ -258,6 +258,9 @@ class Schedule:
 
 OVERSHOOT_SETTLE_S = 0.4
 """Time (s) the overshoot of a stop takes to peak; it settles back over a few times this."""
+SETTLED = 50.0
+"""After this many :data:`OVERSHOOT_SETTLE_S` an overshoot is below 1e-19 of itself: the
+samples after are left alone (a long mission's hundreds of stops each touched all of them)."""
 MAX_COMPENSATION = 0.4
 """A held waypoint is moved back along its approach by at most this share of the leg."""
 FINAL_STOP_HOLD_S = 1.0
@@ -442,9 +445,13 @@ def fly(
         corner = path.waypoint[leg.waypoint]
         if path.holds[leg.waypoint] > 0 and corner > 0:
             overshoot = np.hypot(*(plan.waypoints[corner] - path.points[leg.waypoint]))
-            after = time - (leg.start + leg.profile.duration)
-            bump = after > 0
-            shape = after[bump] / OVERSHOOT_SETTLE_S * np.exp(1.0 - after[bump] / OVERSHOOT_SETTLE_S)
+            stop = leg.start + leg.profile.duration
+            bump = slice(
+                int(np.searchsorted(time, stop, side="right")),
+                int(np.searchsorted(time, stop + SETTLED * OVERSHOOT_SETTLE_S, side="right")),
+            )
+            after = time[bump] - stop
+            shape = after / OVERSHOOT_SETTLE_S * np.exp(1.0 - after / OVERSHOOT_SETTLE_S)
             unit = leg.direction[:2] / max(np.hypot(*leg.direction[:2]), 1e-12)
             # onto the corner, never past it: where the next leg runs on the same way (a
             # final stop before landing on the corner) the settling tail would carry it beyond
