@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -206,16 +205,12 @@ class Judged:
 
 def judge(result, options, spray_speed_min: float, resolution: float | None = None) -> Judged:
     """Judge ``result`` as ``plan`` and ``demo`` print it (see :class:`Judged`)."""
-    from ..evaluate import evaluate, judged_regions
     from ..evaluate.dose import dose_figures, track_dose
-    from ..evaluate.flown import flown_report
+    from ..evaluate.flown import figures_and_report
 
-    if result.hover:
-        return Judged(evaluate(result, dose=True), None, None, None)
-    with ThreadPoolExecutor(max_workers=1) as beside:
-        beside.submit(judged_regions, result)  # eroded while the model flies: GEOS frees the GIL
-        report = flown_report(result, options, spray_speed_min)
-        figures = evaluate(result, dose=True)
+    figures, report = figures_and_report(result, options, spray_speed_min)
+    if report is None:
+        return Judged(figures, None, None, None)
     dose = track_dose(result, [report.flight.track], resolution)
     return Judged(figures, report, dose, dose_figures(result, dose))
 

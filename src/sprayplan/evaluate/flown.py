@@ -8,6 +8,7 @@ the autopilot model's simulation (:func:`sprayplan.vehicle.autopilot.fly`).
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,6 +22,7 @@ from ..geometry.footprint import erode, reachable
 from ..vehicle.autopilot import AutopilotModel, FlownPath, fly
 from ..vehicle.flight import Vehicle
 from ..vehicle.mission import MissionOptions, mission_flight, mission_holds
+from .figures import Figures, evaluate, judged_regions
 
 ADVICE_TOLERANCE = 1e-3
 """The advised ``SPRAY_SPEED_MIN`` loses at most this share of reachable coverage."""
@@ -184,3 +186,18 @@ def flown_report(plan: Plan, options: MissionOptions, spray_speed_min: float) ->
     advice, advised = _recommend(pumped, model, ADVICE_TOLERANCE)
     figures = pumped.figures(model)
     return FlownReport(figures, holds, advice, advised, pumped.flight(model))
+
+
+def figures_and_report(
+    plan: Plan, options: MissionOptions, spray_speed_min: float, dose: bool = True
+) -> tuple[Figures, FlownReport | None]:
+    """:func:`~sprayplan.evaluate.figures.evaluate` (with the dose when ``dose``) and
+    :func:`flown_report` of ``plan`` (``None`` for a single hover point, which flies
+    nowhere), the field's judged regions eroded in a thread while the model flies: GEOS
+    frees the GIL, and a dense field's erosions take as long as the flight."""
+    if plan.hover:
+        return evaluate(plan, dose=dose), None
+    with ThreadPoolExecutor(max_workers=1) as beside:
+        beside.submit(judged_regions, plan)
+        report = flown_report(plan, options, spray_speed_min)
+        return evaluate(plan, dose=dose), report

@@ -61,7 +61,7 @@ from ..core.field import Field
 from ..core.plan import Plan
 from ..errors import InputError, SprayplanError
 from ..evaluate import evaluate
-from ..evaluate.flown import flown_report
+from ..evaluate.flown import figures_and_report
 from ..geometry.geodesy import check_latlon
 from ..io.shape import FieldShape, checked_latlon, field_from_shape, number_pair, short
 from ..planners import available
@@ -254,10 +254,10 @@ def _answer(planned: Planned, flown: bool = True) -> dict:
     model's flight, nine tenths of the time, and the dose are left for the answer when the
     drag ends."""
     result, settings = planned.plan, planned.settings
-    figures = evaluate(result, dose=flown)
-    report = None
-    if flown and not result.hover:
-        report = flown_report(result, settings.options, settings.spray_speed_min)
+    if flown:
+        figures, report = figures_and_report(result, settings.options, settings.spray_speed_min)
+    else:
+        figures, report = evaluate(result), None
     return {
         "name": result.field.name,
         "method": result.method,
