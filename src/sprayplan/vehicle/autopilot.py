@@ -213,22 +213,26 @@ def _overlap_of(
 ) -> float | None:
     first = max(p.decel_start, p.duration - q.accel_end)
     ticks = np.arange(math.ceil(first / TICK_S) * TICK_S, p.duration, TICK_S)
-    if not len(ticks):
-        return None
-    remaining = p.duration - ticks
-    pos_a, vel_a, acc_a = p.at(p.duration - remaining / 2.0)
-    pos_b, vel_b, acc_b = q.at(remaining / 2.0)
-    pos = np.outer(pos_a - p.length, da) + np.outer(pos_b, db)
-    vel = np.outer(vel_a, da) + np.outer(vel_b, db)
-    acc = np.outer(acc_a, da) + np.outer(acc_b, db)
-    ok = (
-        (np.linalg.norm(pos, axis=1) < model.wpnav_radius)
-        & (np.linalg.norm(vel, axis=1) < min(p.peak_speed, q.peak_speed))
-        & (np.hypot(acc[:, 0], acc[:, 1]) < model.corner_acceleration)
-        & (np.abs(acc[:, 2]) < model.wpnav_accel_z)
-    )
-    hits = np.flatnonzero(ok)
-    return float(remaining[hits[0]]) if len(hits) else None
+    # the test passes within the first few ticks nearly always: tried a growing chunk at a time
+    start, size = 0, 32
+    while start < len(ticks):
+        remaining = p.duration - ticks[start : start + size]
+        pos_a, vel_a, acc_a = p.at(p.duration - remaining / 2.0)
+        pos_b, vel_b, acc_b = q.at(remaining / 2.0)
+        pos = np.outer(pos_a - p.length, da) + np.outer(pos_b, db)
+        vel = np.outer(vel_a, da) + np.outer(vel_b, db)
+        acc = np.outer(acc_a, da) + np.outer(acc_b, db)
+        ok = (
+            (np.linalg.norm(pos, axis=1) < model.wpnav_radius)
+            & (np.linalg.norm(vel, axis=1) < min(p.peak_speed, q.peak_speed))
+            & (np.hypot(acc[:, 0], acc[:, 1]) < model.corner_acceleration)
+            & (np.abs(acc[:, 2]) < model.wpnav_accel_z)
+        )
+        hits = np.flatnonzero(ok)
+        if len(hits):
+            return float(remaining[hits[0]])
+        start, size = start + size, 4 * size
+    return None
 
 
 def _restart_delay(before: np.ndarray, after: np.ndarray, model: AutopilotModel) -> float:
