@@ -11,7 +11,6 @@ distances in m, times in s.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -187,12 +186,9 @@ def evaluate(plan: Plan, vehicle: Vehicle | None = None, dose: bool = False) -> 
     proportional to ground speed, sprays nothing)."""
     vehicle = vehicle or Vehicle(speed=plan.speed)
     flights = [Flight(m.waypoints, m.spray, m.altitudes) for m in plan.missions]
-    with ThreadPoolExecutor(max_workers=1) as beside:
-        if dose:  # GEOS frees the GIL: the dose's M'' is eroded while M' is (a dense field's takes as long)
-            beside.submit(interior_field, plan)
-        figures = evaluate_flights(
-            flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
-        )
+    figures = evaluate_flights(
+        flights, plan.field.polygon, plan.footprint, plan.altitude, vehicle, plan.field.target
+    )
     if dose and (found := planned_dose(plan)) is not None:
         figures = replace(figures, dose=found[1])
     return figures

@@ -20,6 +20,8 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from .coverage import flag_runs
+
 ARC_TURN_MAX = math.radians(30.0)
 """A vertex turning by more than this is a corner, not part of an arc."""
 ARC_TURN_MIN = math.radians(0.05)
@@ -52,10 +54,7 @@ def _arc_runs(
         & (altitudes[:-2] == altitudes[1:-1])
         & (altitudes[1:-1] == altitudes[2:])
     )
-    key = np.where(arc, np.sign(turns), 0.0)
-    change = np.flatnonzero(np.diff(key) != 0) + 1
-    bounds = np.concatenate([[0], change, [len(key)]])
-    return [(int(a) + 1, int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if key[a] != 0]
+    return [(first + 1, end) for first, end in flag_runs(arc, np.sign(turns))]
 
 
 def _cross(p: np.ndarray, u: np.ndarray, q: np.ndarray, w: np.ndarray) -> np.ndarray | None:
