@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 import shapely
+import shapely.affinity
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
@@ -160,6 +161,30 @@ def test_coarse_arcs_give_paths_inside_and_barely_longer(seed):
         path = LineString(coarse.path(points[i], points[j]))
         assert region.buffer(1e-6).covers(path)
         assert path.length == pytest.approx(rough[i, j], rel=1e-9)
+
+
+@settings(deadline=None, max_examples=10)
+@given(st.integers(0, 2**32 - 1))
+def test_points_on_the_coarse_ring_far_from_the_origin_reach_every_point(seed):
+    """A point on an edge next to a coarse vertex, on a field a kilometre from the origin
+    (where rounding puts it 1e-10 m off the edge), still finds its way: as long as the exact
+    one, at most 0.3 m longer."""
+    rng = np.random.default_rng(seed)
+    field = shapely.make_valid(star_with_holes(rng, vertices=10, radius=25.0))
+    field = shapely.affinity.translate(max(getattr(field, "geoms", [field]), key=lambda p: p.area), 900, 230)
+    region = erode(field, 2.5)
+    region = max(getattr(region, "geoms", [region]), key=lambda p: p.area)
+    assume(region.area > 50.0)
+    exact, coarse = ShortestPaths(region), ShortestPaths(region, 0.05)
+    along = coarse._before - coarse.nodes
+    near = coarse.nodes + 0.1 * along / np.hypot(*along.T)[:, None]
+    points = np.vstack(
+        [_points_inside(shapely.affinity.translate(region, -900, -230), rng, 3) + (900, 230), near]
+    )
+    points = points[shapely.intersects_xy(region.buffer(1e-9), points[:, 0], points[:, 1])]
+    fine, rough = exact.pairwise(points), coarse.pairwise(points)
+    assert np.array_equal(np.isfinite(fine), np.isfinite(rough))
+    assert np.all(rough[np.isfinite(fine)] <= fine[np.isfinite(fine)] + 0.3)
 
 
 def test_separate_pieces_have_no_path():

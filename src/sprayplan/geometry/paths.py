@@ -26,6 +26,9 @@ from shapely.geometry.base import BaseGeometry
 from .arcs import coarse_ring
 
 TOLERANCE = 1e-7
+TANGENT_SLACK = 1e-7
+"""A leg counts as tangent at a node when the product of the sines of its angles to the
+node's two edges is at least minus this (rounding puts points on an edge a few 1e-10 m off)."""
 
 
 def _coarse(region: BaseGeometry, tolerance: float) -> list[list[np.ndarray]]:
@@ -72,7 +75,10 @@ def _tangent_at(nodes: np.ndarray, before: np.ndarray, after: np.ndarray, others
     q = (after - nodes)[:, None, :]
     side_p = d[..., 0] * p[..., 1] - d[..., 1] * p[..., 0]
     side_q = d[..., 0] * q[..., 1] - d[..., 1] * q[..., 0]
-    return side_p * side_q >= -1e-12
+    # as sines, so that a point on a node's edge counts as tangent whatever the field's size;
+    # a leg let through wrongly costs only a visibility test
+    scale = np.hypot(d[..., 0], d[..., 1]) ** 2 * np.hypot(*p.T).T * np.hypot(*q.T).T
+    return side_p * side_q >= -TANGENT_SLACK * scale
 
 
 def _min_plus(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -99,6 +105,8 @@ class ShortestPaths:
         self.region = region
         self._inside = shapely.buffer(region, TOLERANCE, quad_segs=1)
         shapely.prepare(self._inside)
+        self._edge = shapely.boundary(self._inside)
+        shapely.prepare(self._edge)
         rings = _coarse(region, tolerance)
         self.nodes, self._before, self._after = _reflex_vertices(rings)
         # a point between an arc and its coarse vertices may need a leg that is not tangent,
@@ -106,8 +114,8 @@ class ShortestPaths:
         coarse = shapely.union_all(
             [shapely.make_valid(Polygon(r[0], r[1:])) for r in rings if len(r[0]) >= 3]
         )
-        self._core = shapely.buffer(coarse, -TOLERANCE, quad_segs=1)
-        shapely.prepare(self._core)
+        self._on_coarse = shapely.buffer(coarse, TOLERANCE, quad_segs=1)
+        shapely.prepare(self._on_coarse)
         self._coarse_edge = shapely.boundary(coarse)
         # a point's step onto the coarse ring, and the nodes it is the shorter way to
         self._steps: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
@@ -120,8 +128,11 @@ class ShortestPaths:
         a = np.atleast_2d(a)
         b = np.atleast_2d(b)
         lines = shapely.linestrings(np.stack([a, b], axis=1))
-        same = np.all(np.isclose(a, b), axis=1)
-        return same | shapely.covers(self._inside, lines)
+        same = np.all(np.abs(a - b) <= 1e-8 + 1e-5 * np.abs(b), axis=1)  # as numpy's isclose
+        # a segment from a point of the region that meets none of its boundary lies inside:
+        # GEOS finds that in the boundary's segment index several times faster than covers
+        start_inside = shapely.intersects_xy(self._inside, a[:, 0], a[:, 1])
+        return same | (start_inside & ~shapely.intersects(self._edge, lines))
 
     def _visibility(self, a: np.ndarray, b: np.ndarray, useful: np.ndarray | None = None) -> np.ndarray:
         """Matrix of lengths of visible segments between point sets (inf where hidden or
@@ -165,7 +176,8 @@ class ShortestPaths:
         if missing:
             fresh = points[missing]
             useful = _tangent_at(self.nodes, self._before, self._after, fresh).T
-            pocket = ~shapely.contains_xy(self._core, fresh[:, 0], fresh[:, 1])
+            # a point of the coarse region, its boundary included, needs only tangent legs
+            pocket = ~shapely.intersects_xy(self._on_coarse, fresh[:, 0], fresh[:, 1])
             useful[pocket] = True
             found = self._visibility(fresh, self.nodes, useful)
             if pocket.any() and len(self.nodes):
@@ -185,7 +197,9 @@ class ShortestPaths:
             0::2
         ]
         reach = np.hypot(*(pocket - steps).T)
-        onward = self._visibility(steps, self.nodes)
+        onward = self._visibility(
+            steps, self.nodes, _tangent_at(self.nodes, self._before, self._after, steps).T
+        )
         usable = self.sees(pocket, steps)
         onward[~usable] = np.inf
         via = reach[:, None] + onward
