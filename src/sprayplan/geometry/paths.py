@@ -82,17 +82,19 @@ def _tangent_at(nodes: np.ndarray, before: np.ndarray, after: np.ndarray, others
 
 
 def _min_plus(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``c[i, j] = min_k a[i, k] + b[k, j]`` and the ``k`` reaching it (rows in chunks, so
-    that memory stays near ``a.shape[0] x b.shape[1]``)."""
-    rows, inner = a.shape
-    cols = b.shape[1]
+    """``c[i, j] = min_k a[i, k] + b[k, j]`` and the ``k`` reaching it (``k = 0`` where
+    ``a[i]`` has no finite entry). A point sees few nodes, so each row's sum runs over its
+    finite entries only."""
+    rows, cols = a.shape[0], b.shape[1]
     best = np.full((rows, cols), np.inf)
     via = np.zeros((rows, cols), int)
-    chunk = max(1, 4_000_000 // max(inner * cols, 1))
-    for start in range(0, rows, chunk):
-        block = a[start : start + chunk, :, None] + b[None, :, :]
-        via[start : start + chunk] = np.argmin(block, axis=1)
-        best[start : start + chunk] = np.take_along_axis(block, via[start : start + chunk, None, :], 1)[:, 0]
+    columns = np.arange(cols)
+    for i, row in enumerate(a):
+        k = np.flatnonzero(np.isfinite(row))
+        if len(k):
+            block = row[k, None] + b[k]
+            step = np.argmin(block, axis=0)
+            via[i], best[i] = k[step], block[step, columns]
     return best, via
 
 
@@ -250,7 +252,8 @@ class ShortestPaths:
             return np.full((len(sources), len(targets)), np.inf), empty, empty
         between, _ = self._graph()
         to_end, first = _min_plus(seen_from[:, starts], between[np.ix_(starts, ends)])  # source -> end node
-        total, last = _min_plus(to_end, seen_to[:, ends].T)  # then end node -> target
+        # then end node -> target, by target: each sees few end nodes
+        total, last = (m.T for m in _min_plus(seen_to[:, ends], to_end.T))
         first_node = starts[np.take_along_axis(first, last, axis=1)]
         return total, first_node, ends[last]
 
