@@ -86,6 +86,19 @@ def test_non_convex_erosion_uses_geos():
     assert eroded.area > 0 and not eroded.difference(ell.buffer(-2.0)).area
 
 
+def test_a_dense_boundary_s_small_dent_between_the_eroded_vertices_is_kept_away():
+    """A dense L of 2,000 fixes, one pushed 4 mm in halfway along an edge: the erosion of the
+    simplified copy, whose nearest vertices are metres from the dent, is deepened there."""
+    corners = np.array([(0, 0), (60, 0), (60, 20), (20, 20), (20, 50), (0, 50), (0, 0)], float)
+    pieces = [np.linspace(a, b, 400, endpoint=False) for a, b in zip(corners[:-1], corners[1:], strict=True)]
+    ring = np.vstack(pieces)
+    dent = np.argmin(np.hypot(ring[:, 0] - 30.0, ring[:, 1]))
+    ring[dent, 1] += 0.004
+    field = Polygon(ring)
+    eroded = erode(field, 2.5)
+    assert shapely.distance(eroded.boundary, field.exterior) >= 2.5 * (1.0 - 1e-9)
+
+
 @given(st.integers(0, 2**32 - 1), st.sampled_from([300, 1500]), st.floats(0.5, 3.0))
 def test_a_noisy_gnss_boundary_erodes_deep_enough_and_no_deeper_than_needed(seed, count, radius):
     # a field's edge traced by GNSS fixes a few centimetres apart with millimetres of noise:
@@ -100,6 +113,7 @@ def test_a_noisy_gnss_boundary_erodes_deep_enough_and_no_deeper_than_needed(seed
     assert field.covers(eroded)
     depth = shapely.distance(shapely.points(shapely.get_coordinates(eroded)), field.exterior)
     assert depth.min() >= radius * (1.0 - 1e-9)  # every vertex (its chords: ARC_SAFETY)
+    assert shapely.distance(eroded.boundary, field.exterior) >= radius * (1.0 - 1e-9)  # and every chord
     # and it keeps all ground deeper than the chords' margin and GEOS's 1 % simplification
     # need: what no segment's disc of radius 1.011 ARC_SAFETY r reaches
     edges = segments_of(field.exterior)

@@ -163,20 +163,38 @@ again, a little elsewhere (about 0.4 % of the shortfall on a noisy GNSS boundary
 third erosion of a dense field costs as much as the first."""
 
 
+DENSE_VERTICES = 1000
+"""A polygon with more vertices than this (a GNSS trace of a field's edge) is eroded from a
+copy simplified within :data:`DENSE_SIMPLIFY` of the distance: GEOS takes 0.35 s to erode
+9,000 noisy fixes and 0.03 s for the copy; the shortfall is still measured on the real
+boundary, and made up."""
+DENSE_SIMPLIFY = 0.002
+
+
 def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
     """GEOS's erosion of a non-convex polygon, made conservative: every point at least
     ``radius`` from the boundary. The distance is raised by :data:`ARC_SAFETY` for the
-    chords round reflex corners, and by any shortfall of a vertex (GEOS simplifies its input
-    by up to 1 % of the distance), plus :data:`OVERSHOOT` of it, until there is none (three
-    rounds at most). Parts whose interior point is not ``radius`` deep are GEOS artefacts
-    and dropped."""
-    depth_of = _BoundaryDistance(shapely.boundary(polygon))
+    chords round reflex corners, and by any shortfall (GEOS simplifies its input by up to
+    1 % of the distance), plus :data:`OVERSHOOT` of it, until there is none (three rounds at
+    most). The shortfall is measured both ways, which together give the distance between
+    the two boundaries: the eroded vertices' depths, and the polygon's own vertices'
+    distances to the eroded boundary, whose chords may pass closer than their ends. A dense
+    polygon is eroded from a simplified copy (see :data:`DENSE_VERTICES`). Parts whose
+    interior point is not ``radius`` deep are GEOS artefacts and dropped."""
+    boundary = shapely.boundary(polygon)
+    depth_of = _BoundaryDistance(boundary)
+    fixes = shapely.get_coordinates(boundary)
+    source = polygon
+    if len(fixes) > DENSE_VERTICES:
+        source = shapely.simplify(polygon, DENSE_SIMPLIFY * radius)
     distance = radius * ARC_SAFETY
     for _ in range(3):
-        eroded = shapely.buffer(polygon, -distance, quad_segs=QUAD_SEGS)
+        eroded = shapely.buffer(source, -distance, quad_segs=QUAD_SEGS)
         if eroded.is_empty:
             return Polygon()
-        shortfall = radius * ARC_SAFETY - float(depth_of(shapely.get_coordinates(eroded)).min())
+        vertices = radius * ARC_SAFETY - float(depth_of(shapely.get_coordinates(eroded)).min())
+        chords = radius - float(_BoundaryDistance(shapely.boundary(eroded))(fixes).min())
+        shortfall = max(vertices, chords)
         if shortfall <= 1e-9 * radius:
             break
         distance += shortfall * (1.0 + OVERSHOOT)
