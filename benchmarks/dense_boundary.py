@@ -1,9 +1,10 @@
 """``sprayplan plan`` end to end on a dense boundary, such as a tractor's GNSS track of a
-field's edge: read, plan, judge, the autopilot model's flights, every mission file and the
-picture written, in a fresh process, with its wall time and peak memory.
+field's edge: read, plan, judge, the autopilot model's flights and every mission file
+written (the issue's scope), then the same with the plan's picture too, each in a fresh
+process, with its wall time (median and spread of ``--rounds`` runs) and peak memory.
 
     python benchmarks/dense_boundary.py                       # 1,000 and 10,000 vertices
-    python benchmarks/dense_boundary.py --vertices 10000
+    python benchmarks/dense_boundary.py --vertices 10000 --rounds 5
 
 The field: a 300 m x 200 m rounded rectangle (a superellipse) traced by as many fixes as
 ``--vertices``, each off the curve by 3 mm of seeded noise (a tenth of the spacing where
@@ -22,6 +23,7 @@ import argparse
 import datetime
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -53,12 +55,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vertices", default="1000,10000", help="comma-separated counts")
     parser.add_argument("--radius", type=float, default=2.5)
+    parser.add_argument("--rounds", type=int, default=3, help="runs of each command (median shown)")
     args = parser.parse_args()
     print(
         f"# sprayplan plan end to end on a dense boundary, r = {args.radius:g} m, {datetime.date.today()}\n"
     )
-    print("| vertices | wall (s) | peak RSS (MB) | note |")
-    print("|---:|---:|---:|---|")
+    print("| vertices | writes | wall (s), median | spread (s) | peak RSS (MB) | note |")
+    print("|---:|---|---:|---:|---:|---|")
     environment = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     warm = "import sprayplan.cli, sprayplan.io.export, sprayplan.evaluate.flown, sprayplan.plots.plans"
     subprocess.run([sys.executable, "-c", warm], env=environment, check=True)
@@ -67,15 +70,27 @@ def main() -> None:
         for count in (int(v) for v in args.vertices.split(",")):
             field = folder / f"edge-{count}.geojson"
             write_field(field, count)
-            outputs = [f"-o={folder / 'plan.geojson'}", f"--png={folder / 'plan.png'}"]
-            outputs += [f"--mission={folder / ('mission' + s)}" for s in (".waypoints", ".plan", ".kml")]
-            command = [sys.executable, "-c", CHILD, str(field), str(args.radius), *outputs]
-            start = time.perf_counter()
-            done = subprocess.run(command, capture_output=True, text=True, check=True, env=environment)
-            wall = time.perf_counter() - start
-            peak = json.loads(done.stdout.strip().splitlines()[-1])["peak_mb"]
-            note = next((line[6:] for line in done.stdout.splitlines() if line.startswith("note: ")), "")
-            print(f"| {count} | {wall:.2f} | {peak:.0f} | {note} |", flush=True)
+            missions = [f"-o={folder / 'plan.geojson'}"]
+            missions += [f"--mission={folder / ('mission' + s)}" for s in (".waypoints", ".plan", ".kml")]
+            for writes, outputs in (
+                ("mission files", missions),
+                ("mission files and picture", [*missions, f"--png={folder / 'plan.png'}"]),
+            ):
+                command = [sys.executable, "-c", CHILD, str(field), str(args.radius), *outputs]
+                walls, peaks = [], []
+                for _ in range(args.rounds):
+                    start = time.perf_counter()
+                    done = subprocess.run(
+                        command, capture_output=True, text=True, check=True, env=environment
+                    )
+                    walls.append(time.perf_counter() - start)
+                    peaks.append(json.loads(done.stdout.strip().splitlines()[-1])["peak_mb"])
+                note = next((line[6:] for line in done.stdout.splitlines() if line.startswith("note: ")), "")
+                print(
+                    f"| {count} | {writes} | {statistics.median(walls):.2f} | "
+                    f"{min(walls):.2f}-{max(walls):.2f} | {max(peaks):.0f} | {note} |",
+                    flush=True,
+                )
 
 
 CHILD = r"""

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
@@ -200,9 +200,12 @@ def test_margin_keeps_the_path_further_in():
     st.floats(0.01, 0.2),
     st.integers(0, 2**32 - 1),
 )
+@example(1.0, 2.0, 0.2, 0.05, 0)  # the model's defaults: run in the frequency domain
+@example(1.0, 1.0, 1.0, 0.1, 0)  # tau kp = 1, undamped: solved in time
 def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
     """The chase filters (discretised and run without scipy.signal) agree with scipy.signal's
-    cont2discrete, ss2tf and lfilter, the reference implementation."""
+    cont2discrete, ss2tf and lfilter, the reference implementation, whether their response
+    decays within the samples (divided out in the frequency domain) or not."""
     from scipy import signal
 
     a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])

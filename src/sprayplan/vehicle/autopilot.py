@@ -493,14 +493,21 @@ def _cross_track(time, target, velocity, acceleration, model: AutopilotModel) ->
     return normal * across[:, None]
 
 
+RESPONSE_LEFT = 1e-20
+"""The filters run in the frequency domain over enough zeros past the flight that this share
+of their impulse response is left to wrap round (below rounding)."""
+
+
 def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
     """The sum of the digital filters ``b_k / a`` (one denominator) each run over its input
     ``inputs[k]`` ``(M, ...)`` from rest (as the sum of ``scipy.signal.lfilter``'s):
-    ``sum_i a_i y[n - i] = sum_k sum_i b_k,i u_k[n - i]``, solved for every column at once
-    as one banded lower-triangular system (LAPACK), without importing ``scipy.signal``
-    (0.7 s, more than a plan)."""
-    from scipy.linalg import solve_banded
-
+    ``sum_i a_i y[n - i] = sum_k sum_i b_k,i u_k[n - i]``, the numerators convolved in time
+    and the denominator divided out in the frequency domain (numpy's FFT) over zeros past
+    the end until the response has decayed (:data:`RESPONSE_LEFT`, from its slowest pole),
+    so that the circular solution is the causal one: ``scipy.signal`` (0.7 s) and
+    ``scipy.linalg`` (0.25 s) take longer to import than the flight to model. A response
+    that outlasts the flight (a chase barely damped, or unstable: ``tau kp >= 1``) is solved
+    in time as one banded lower-triangular system (LAPACK)."""
     a = filters[0][1]
     length = len(inputs[0])
     rhs = np.zeros(np.shape(inputs[0]))
@@ -509,11 +516,38 @@ def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
             raise ValueError("the filters summed must share their denominator")
         columns = np.reshape(u, (length, -1))
         rhs += np.column_stack([np.convolve(c, b)[:length] for c in columns.T]).reshape(rhs.shape)
-    order = len(a) - 1
-    bands = np.zeros((order + 1, length))
-    for i, coefficient in enumerate(a):
-        bands[i, : length - i] = coefficient
-    return solve_banded((order, 0), bands, rhs)
+    slowest = float(np.abs(np.roots(a)).max()) if len(a) > 1 else 0.0
+    tail = np.log(RESPONSE_LEFT) / np.log(slowest) if 0.0 < slowest < 1.0 else np.inf
+    if slowest == 0.0:
+        tail = len(a)
+    if tail > length:
+        from scipy.linalg import solve_banded
+
+        order = len(a) - 1
+        bands = np.zeros((order + 1, length))
+        for i, coefficient in enumerate(a):
+            bands[i, : length - i] = coefficient
+        return solve_banded((order, 0), bands, rhs)
+    size = 1 << int(np.ceil(np.log2(length + tail)))
+    flat = np.reshape(rhs, (length, -1))
+    spectrum = np.fft.rfft(flat, size, axis=0) / np.fft.rfft(a, size)[:, None]
+    return np.fft.irfft(spectrum, size, axis=0)[:length].reshape(rhs.shape)
+
+
+def _expm(matrix: np.ndarray) -> np.ndarray:
+    """The exponential of a small square matrix: scaled by a power of two to a norm of at
+    most 1/2, its Taylor series to 20 terms (the remainder below 1e-24), squared back."""
+    norm = float(np.abs(matrix).sum(axis=0).max())
+    squarings = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0 else 0
+    scaled = matrix / 2.0**squarings
+    term = np.eye(len(matrix))
+    total = term.copy()
+    for k in range(1, 21):
+        term = term @ scaled / k
+        total += term
+    for _ in range(squarings):
+        total = total @ total
+    return total
 
 
 @lru_cache(maxsize=8)
@@ -522,14 +556,12 @@ def _chase_filters(kp: float, kv: float, tau: float, step: float) -> tuple:
     discrete transfer functions ``(b, a)`` for samples ``step`` seconds apart (zero-order
     hold: the augmented matrix's exponential; numerators as ``scipy.signal.ss2tf`` finds
     them, ``poly(A - B_k C) + (D_k - 1) poly(A)``)."""
-    from scipy.linalg import expm
-
     a_matrix = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
     b_matrix = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [kv * kp / tau, kv / tau, 1.0 / tau]])
     c_matrix = np.array([[1.0, 0.0, 0.0]])
     augmented = np.zeros((6, 6))
     augmented[:3, :3], augmented[:3, 3:] = a_matrix, b_matrix
-    exponential = expm(augmented * step)
+    exponential = _expm(augmented * step)
     ad, bd = exponential[:3, :3], exponential[:3, 3:]
     denominator = np.poly(ad)
     result = []
