@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate, evaluate_path
-from sprayplan.geometry.coverage import _straightened, excursion, robust, sprayed_region
+from sprayplan.geometry.coverage import SWEPT_PIECE, _straightened, excursion, robust, sprayed_region
 from sprayplan.geometry.polyline import path_length
 from sprayplan.geometry.region import QUAD_SEGS, convex_ring
 from sprayplan.geometry.ring import Ring
@@ -173,6 +173,23 @@ def test_a_headland_ring_round_an_obstacle_does_not_wet_it():
     wet = sprayed_region(ring, np.ones(len(ring) - 1, bool), 1.3184249237610546)
     assert wet.intersection(obstacle).area == 0.0
     assert len(wet.interiors) == 1
+
+
+@settings(deadline=None, max_examples=5)
+@given(st.integers(0, 2**32 - 1))
+def test_a_long_track_swept_in_pieces_wets_what_its_segments_do(seed):
+    # a flight's track of thousands of samples, its pump run two ways (one pause apart): each
+    # wets exactly the union of its sprayed segments' footprints, pieces kept or not
+    rng = np.random.default_rng(seed)
+    track = np.cumsum(rng.normal(0.0, 0.3, (3 * SWEPT_PIECE + 200, 2)), axis=0)
+    pumping = rng.uniform(size=len(track) - 1) > 0.02
+    paused = pumping.copy()
+    paused[SWEPT_PIECE + 100 : SWEPT_PIECE + 160] = False
+    for flags in (pumping, paused, pumping):
+        legs = shapely.linestrings(np.stack([track[:-1][flags], track[1:][flags]], axis=1))
+        expected = shapely.union_all(shapely.buffer(legs, 1.5, quad_segs=QUAD_SEGS))
+        wet = sprayed_region(track, flags, 1.5)
+        assert shapely.symmetric_difference(expected, wet).area <= 1e-6 * expected.area
 
 
 @given(

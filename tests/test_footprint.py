@@ -62,11 +62,11 @@ def test_threads_asking_for_one_erosion_share_one_computation():
     import threading
     import time
 
-    from sprayplan.geometry.footprint import _kept
+    from sprayplan.geometry.footprint import kept_results
 
     calls = []
 
-    @_kept(maxsize=2)
+    @kept_results(maxsize=2)
     def slow(x):
         calls.append(x)
         time.sleep(0.2)

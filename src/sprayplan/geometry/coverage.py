@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .footprint import GroundFootprint
+from .footprint import GroundFootprint, kept_results
 from .footprint import sweep as sweep_by
 from .region import OVERLAY_GRID_M, segments_of
 
@@ -101,9 +101,17 @@ def _straightened(points: np.ndarray) -> np.ndarray:
     return points[np.concatenate([[True], ~straight, [True]])]
 
 
+SWEPT_PIECE = 1000
+"""A run of more points than this (a flown track's) is swept in pieces that begin at the
+multiples of it, each kept (:func:`_swept`): the runs of one flight's pump under different
+``SPRAY_SPEED_MIN`` differ where it paused, and share every other piece."""
+
+
+@kept_results(maxsize=512)
 def _swept(run: BaseGeometry, footprint: GroundFootprint, tolerance: float = 0.0) -> BaseGeometry:
     """Footprint swept along one run: the union of the footprint swept along each of its
-    segments, which is the Minkowski sum exactly. GEOS's buffer of a whole polyline is not
+    segments, which is the Minkowski sum exactly (kept for the last runs asked: see
+    :data:`SWEPT_PIECE`). GEOS's buffer of a whole polyline is not
     trusted: GEOS 3.14 has been seen to fill the inside of an all but closed headland ring
     (wetting an obstacle there), to drop 10 m² beside a route that retraces a frontier
     stretch, and to return invalid shapes for lawnmower turns. With ``tolerance`` (m) the
@@ -145,17 +153,19 @@ def sprayed_region(
     nominal_altitude: float | None = None,
     tolerance: float = 0.0,
 ) -> BaseGeometry:
-    """Ground wetted by the footprint swept along the sprayed segments (each sprayed run
-    within ``tolerance`` metres, see :func:`_swept`; exactly by default)."""
+    """Ground wetted by the footprint swept along the sprayed segments (each sprayed run, or
+    piece of a long one, within ``tolerance`` metres, see :func:`_swept`; exactly by
+    default)."""
     waypoints = np.asarray(waypoints, float)
     footprint = as_footprint(footprint)
     flags = np.asarray(spray, bool)
     seg_alt = None if altitudes is None else segment_altitudes(altitudes)
     shapes = []
     for a, b in flag_runs(flags, seg_alt):
-        run = as_line(waypoints[a : b + 1])
         scaled = footprint if seg_alt is None else footprint.at_altitude(seg_alt[a], nominal_altitude)
-        shapes.append(_swept(run, scaled, tolerance))
+        cuts = [a, *range((a // SWEPT_PIECE + 1) * SWEPT_PIECE, b, SWEPT_PIECE), b]
+        for first, last in zip(cuts[:-1], cuts[1:], strict=True):
+            shapes.append(_swept(as_line(waypoints[first : last + 1]), scaled, tolerance))
     return shapely.union_all(shapes) if shapes else Polygon()
 
 

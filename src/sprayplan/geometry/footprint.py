@@ -106,11 +106,12 @@ def sweep(geometry: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     return apply(np.linalg.inv(t), swept)
 
 
-def _kept(maxsize: int) -> Callable[[Callable], Callable]:
+def kept_results(maxsize: int) -> Callable[[Callable], Callable]:
     """Keep a function's results for its last ``maxsize`` arguments, as ``lru_cache`` does,
     computed once even when threads ask at the same time: a judge erodes a dense field in
     a thread beside the flight that needs the same region, and two erosions of a
-    10,000-vertex field cost a second."""
+    10,000-vertex field cost a second. The arguments must hash by value (shapely's
+    geometries hash their coordinates)."""
 
     def decorate(function: Callable) -> Callable:
         lock = threading.Lock()
@@ -142,7 +143,7 @@ def _kept(maxsize: int) -> Callable[[Callable], Callable]:
     return decorate
 
 
-@_kept(maxsize=64)
+@kept_results(maxsize=64)
 def erode(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Where the footprint's centre may be so that the footprint stays inside ``polygon``
     (kept for the last fields asked: the judge asks once per flight it judges)."""
@@ -152,7 +153,7 @@ def erode(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     return apply(np.linalg.inv(t), erode_disc(apply(t, polygon), footprint.inscribed_radius))
 
 
-@_kept(maxsize=64)
+@kept_results(maxsize=64)
 def reachable(polygon: BaseGeometry, footprint: GroundFootprint) -> BaseGeometry:
     """Everything a footprint that stays inside ``polygon`` can wet (its opening; kept as
     :func:`erode` is)."""
