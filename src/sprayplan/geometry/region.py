@@ -179,6 +179,7 @@ copy simplified within :data:`DENSE_SIMPLIFY` of the distance: GEOS takes 0.35 s
 9,000 noisy fixes and 0.03 s for the copy; the shortfall is still measured on the real
 boundary, and made up."""
 DENSE_SIMPLIFY = 0.002
+"""Share of the distance within which a dense polygon's copy is simplified (5 mm at 2.5 m)."""
 
 
 def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
@@ -193,9 +194,9 @@ def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
     interior point is not ``radius`` deep are GEOS artefacts and dropped."""
     boundary = shapely.boundary(polygon)
     depth_of = _BoundaryDistance(boundary)
-    fixes = shapely.get_coordinates(boundary)
+    corners = shapely.get_coordinates(boundary)
     source = polygon
-    if len(fixes) > DENSE_VERTICES:
+    if len(corners) > DENSE_VERTICES:
         source = shapely.simplify(polygon, DENSE_SIMPLIFY * radius)
     distance = radius * ARC_SAFETY
     for _ in range(3):
@@ -203,7 +204,7 @@ def _deep_enough(polygon: BaseGeometry, radius: float) -> BaseGeometry:
         if eroded.is_empty:
             return Polygon()
         vertices = radius * ARC_SAFETY - depth_of.least(shapely.get_coordinates(eroded), radius * ARC_SAFETY)
-        chords = radius - _BoundaryDistance(shapely.boundary(eroded)).least(fixes, radius)
+        chords = radius - _BoundaryDistance(shapely.boundary(eroded)).least(corners, radius)
         shortfall = max(vertices, chords)
         if shortfall <= 1e-9 * radius:
             break
