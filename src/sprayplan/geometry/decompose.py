@@ -140,13 +140,6 @@ def monotone_cells(region: BaseGeometry, angle: float) -> list[Polygon]:
     return cells
 
 
-def _turn(ring: np.ndarray, k: int) -> float:
-    """Cross product of the edges into and out of vertex ``k`` (> 0: a left turn)."""
-    a = ring[k] - ring[k - 1]
-    b = ring[(k + 1) % len(ring)] - ring[k]
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
 def is_monotone(polygon: BaseGeometry, angle: float) -> bool:
     """Whether every line of direction ``angle`` crosses ``polygon`` in one interval.
 
@@ -165,26 +158,16 @@ def is_monotone(polygon: BaseGeometry, angle: float) -> bool:
     level = np.abs(np.roll(v, -1) - v) <= tolerance  # edge k -> k+1 runs along a line
     if level.all():
         return True
-    first = int(np.flatnonzero(~level)[0]) + 1  # a vertex that starts a run (or stands alone)
-    k = 0
-    while k < n:
-        a = (first + k) % n
-        b = a
-        while level[b] and (b - a) % n < n - 1:
-            b = (b + 1) % n
-        prev_v, next_v = v[(a - 1) % n], v[(b + 1) % n]
-        du = uv[b, 0] - uv[a, 0]
-        if prev_v > v[a] + tolerance and next_v > v[a] + tolerance:  # lowest point of a dip
-            if a == b:
-                if _turn(uv, a) < 0:
-                    return False
-            elif du < 0:
-                return False
-        elif prev_v < v[a] - tolerance and next_v < v[a] - tolerance:  # top of a peak
-            if a == b:
-                if _turn(uv, a) < 0:
-                    return False
-            elif du > 0:
-                return False
-        k += (b - a) % n + 1
-    return True
+    # runs of vertices joined by level edges: each ends where a non-level edge leaves it
+    ends = np.flatnonzero(~level)
+    starts = (np.roll(ends, 1) + 1) % n
+    before, after = v[(starts - 1) % n], v[(ends + 1) % n]
+    here = v[starts]
+    dip = (before > here + tolerance) & (after > here + tolerance)  # lowest point of a dip
+    peak = (before < here - tolerance) & (after < here - tolerance)  # top of a peak
+    single = starts == ends
+    a, b = uv[starts] - uv[(starts - 1) % n], uv[(starts + 1) % n] - uv[starts]
+    reflex = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] < 0
+    du = uv[ends, 0] - uv[starts, 0]
+    bad = (dip | peak) & np.where(single, reflex, np.where(dip, du < 0, du > 0))
+    return not bad.any()

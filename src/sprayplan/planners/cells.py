@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import LinearRing, LineString, Point, Polygon, box
+from shapely.geometry import LinearRing, LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
@@ -129,7 +129,7 @@ def strip_segments(
     offsets = even_offsets(float(v.min()), float(v.max()), spacing)
     half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
     u_min, _, u_max, _ = uv_cell.bounds
-    strips = [box(u_min - 1.0, c - half - 1e-9, u_max + 1.0, c + half + 1e-9) for c in offsets]
+    strips = shapely.box(u_min - 1.0, offsets - half - 1e-9, u_max + 1.0, offsets + half + 1e-9)
     lo, hi = [], []
     try:
         pieces = shapely.intersection(uv_cell, strips)
@@ -545,11 +545,11 @@ def _line_pieces(
     offsets = even_offsets(float(v.min()), float(v.max()), reg.spacing)
     half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
     u_min, _, u_max, _ = uv.bounds
+    strips = shapely.box(u_min - 1.0, offsets - half - 1e-9, u_max + 1.0, offsets + half + 1e-9)
     result = []
-    for c in offsets:
-        strip = box(u_min - 1.0, c - half - 1e-9, u_max + 1.0, c + half + 1e-9)
+    for c, piece in zip(offsets, shapely.intersection(uv, strips), strict=True):
         line = []
-        for component in polygons_of(shapely.intersection(uv, strip)):
+        for component in polygons_of(piece):
             points = shapely.get_coordinates(component)
             reach = np.sqrt(np.maximum(radius * radius - (points[:, 1] - c) ** 2, 0.0))
             u1, u0 = float((points[:, 0] - reach).max()), float((points[:, 0] + reach).min())
