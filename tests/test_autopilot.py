@@ -223,6 +223,20 @@ def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
     assert np.allclose(found, reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
 
 
+@pytest.mark.parametrize("step", [0.05, 2.0, 50.0])
+@pytest.mark.parametrize("samples", [1, 2, 5])
+def test_tracking_filters_on_a_few_samples_match_scipy_signal(step, samples):
+    """A flight of a few samples, or steps so long that the response dies within one: the
+    frequency-domain run still agrees with scipy.signal.lfilter."""
+    from scipy import signal
+
+    filters = _chase_filters(1.0, 2.0, 0.2, step)
+    inputs = np.random.default_rng(samples).normal(size=(3, samples, 2))
+    reference = sum(signal.lfilter(b, a, u, axis=0) for (b, a), u in zip(filters, inputs, strict=True))
+    found = _filtered(filters, tuple(inputs))
+    assert np.allclose(found, reference, rtol=1e-9, atol=1e-12)
+
+
 @pytest.mark.parametrize("spray_speed_min", [1.0, 0.3])
 def test_the_flown_report_is_the_flight_of_the_mission_with_its_holds(spray_speed_min):
     # the report re-runs the pump on the flight that found the holds: it must be the flight
