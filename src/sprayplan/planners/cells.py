@@ -125,11 +125,7 @@ def strip_segments(
     clipped to the strip. Each end lies within ``r`` of a cell point."""
     frame = SweepFrame((0.0, 0.0), angle)
     uv_cell = shapely.transform(cell, frame.to_frame)
-    v = shapely.get_coordinates(uv_cell)[:, 1]
-    offsets = even_offsets(float(v.min()), float(v.max()), spacing)
-    half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
-    u_min, _, u_max, _ = uv_cell.bounds
-    strips = shapely.box(u_min - 1.0, offsets - half - 1e-9, u_max + 1.0, offsets + half + 1e-9)
+    offsets, strips = _strips(uv_cell, spacing)
     lo, hi = [], []
     try:
         pieces = shapely.intersection(uv_cell, strips)
@@ -139,14 +135,33 @@ def strip_segments(
         points = shapely.get_coordinates(piece)
         if len(points) == 0:
             continue
-        reach = np.sqrt(np.maximum(radius * radius - (points[:, 1] - c) ** 2, 0.0))
-        u1 = float((points[:, 0] - reach).max())
-        u0 = float((points[:, 0] + reach).min())
-        lo.append((min(u0, u1), c))
-        hi.append((max(u0, u1), c))
+        low, high = _covering_span(points, c, radius)
+        lo.append((low, c))
+        hi.append((high, c))
     if not lo:
         return np.empty((0, 2)), np.empty((0, 2))
     return frame.from_frame(np.array(lo)), frame.from_frame(np.array(hi))
+
+
+def _strips(uv: BaseGeometry, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """The fewest evenly spaced offsets ``c_k`` across ``uv`` (a region in its sweep frame),
+    at most ``spacing`` apart (:func:`~sprayplan.geometry.sweep.even_offsets`), and each
+    one's strip ``|v - c_k| <= half`` the offsets' spacing (a hair wider), as boxes reaching
+    past ``uv`` along ``u``."""
+    v = shapely.get_coordinates(uv)[:, 1]
+    offsets = even_offsets(float(v.min()), float(v.max()), spacing)
+    half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
+    u_min, _, u_max, _ = uv.bounds
+    return offsets, shapely.box(u_min - 1.0, offsets - half - 1e-9, u_max + 1.0, offsets + half + 1e-9)
+
+
+def _covering_span(points: np.ndarray, c: float, radius: float) -> tuple[float, float]:
+    """The ``u`` span (low end first) on the line ``v = c`` whose footprints of ``radius``
+    reach every point ``(K, 2)`` of its strip: ``u0 - h <= u_q <= u1 + h`` with
+    ``h = sqrt(r^2 - (v_q - c)^2)``."""
+    reach = np.sqrt(np.maximum(radius * radius - (points[:, 1] - c) ** 2, 0.0))
+    u1, u0 = float((points[:, 0] - reach).max()), float((points[:, 0] + reach).min())
+    return min(u0, u1), max(u0, u1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -540,20 +555,13 @@ def _line_pieces(
     each covering its strip component of ``I`` and clipped to ``S``."""
     frame = SweepFrame((0.0, 0.0), angle)
     uv = shapely.transform(reg.inner, frame.to_frame)
-    v = shapely.get_coordinates(uv)[:, 1]
-    radius = reg.radius
-    offsets = even_offsets(float(v.min()), float(v.max()), reg.spacing)
-    half = (float(v.max()) - float(v.min())) / len(offsets) / 2.0
-    u_min, _, u_max, _ = uv.bounds
-    strips = shapely.box(u_min - 1.0, offsets - half - 1e-9, u_max + 1.0, offsets + half + 1e-9)
+    offsets, strips = _strips(uv, reg.spacing)
     result = []
     for c, piece in zip(offsets, shapely.intersection(uv, strips), strict=True):
         line = []
         for component in polygons_of(piece):
-            points = shapely.get_coordinates(component)
-            reach = np.sqrt(np.maximum(radius * radius - (points[:, 1] - c) ** 2, 0.0))
-            u1, u0 = float((points[:, 0] - reach).max()), float((points[:, 0] + reach).min())
-            a, b = frame.from_frame(np.array([[min(u0, u1), c], [max(u0, u1), c]]))
+            low, high = _covering_span(shapely.get_coordinates(component), c, reg.radius)
+            a, b = frame.from_frame(np.array([[low, c], [high, c]]))
             segment = LineString([a, b]) if np.hypot(*(b - a)) > 1e-9 else Point(a)
             for a_end, b_end in _parts_inside(segment, inside):
                 # ``inside`` is S grown by a hair, and S may stick out of F by as much: an end

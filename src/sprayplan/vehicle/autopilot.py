@@ -517,8 +517,11 @@ def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
         columns = np.reshape(u, (length, -1))
         rhs += np.column_stack([np.convolve(c, b)[:length] for c in columns.T]).reshape(rhs.shape)
     slowest = float(np.abs(np.roots(a)).max()) if len(a) > 1 else 0.0
-    tail = np.log(RESPONSE_LEFT) / np.log(slowest) if 0.0 < slowest < 1.0 else np.inf
-    if slowest == 0.0:
+    if slowest >= 1.0:
+        tail = np.inf  # the response never decays
+    elif slowest > 0.0:
+        tail = np.log(RESPONSE_LEFT) / np.log(slowest)
+    else:
         tail = len(a)
     if tail > length:
         from scipy.linalg import solve_banded
