@@ -161,6 +161,27 @@ def test_console_script_entry_point(tmp_path):
     assert result.returncode == 0 and "sprayplan" in result.stdout
 
 
+def test_plan_to_mission_files_imports_no_heavy_module(tmp_path, court):
+    """``sprayplan plan`` writing mission files needs neither scipy, matplotlib nor
+    pymavlink's connections (their imports took 0.25, 0.4 and 0.1 s of a dense field's 2 s),
+    and the file it writes still reads back in pymavlink's own parser."""
+    mission = tmp_path / "m.waypoints"
+    script = (
+        "import sys\n"
+        "from sprayplan.cli import main\n"
+        f"code = main(['plan', {str(court)!r}, '--radius', '2', '--mission', {str(mission)!r}])\n"
+        "print([m for m in ('scipy', 'matplotlib', 'pymavlink.mavutil') if m in sys.modules])\n"
+        "sys.exit(code)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "[]"
+    from pymavlink import mavwp
+
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(mission)) > 10
+
+
 def test_plan_writes_several_mission_formats(tmp_path, court, capsys):
     outs = [tmp_path / f"m{s}" for s in (".waypoints", ".plan", ".kml", ".fence", ".fen")]
     args = ["plan", court, "--radius", "2", "--altitude", "4"]

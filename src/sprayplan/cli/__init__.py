@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from importlib.metadata import version
 
 from ..errors import SprayplanError
 from . import batch, demo, experiment, fit, guard, pattern, plan, resume, serve, upload
@@ -19,11 +18,22 @@ EXIT_USAGE = 2
 COMMANDS = (plan, batch, serve, resume, fit, pattern, upload, guard, demo, experiment)
 
 
+class _Version(argparse.Action):
+    """``--version``, looked up only when asked for (``importlib.metadata`` takes 20 ms to
+    import, a tenth of a small plan)."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        from importlib.metadata import version
+
+        print(f"sprayplan {version('sprayplan')}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sprayplan", description="Coverage path planning for spraying drones."
     )
-    parser.add_argument("--version", action="version", version=f"sprayplan {version('sprayplan')}")
+    parser.add_argument("--version", action=_Version, nargs=0, help="show the version and exit")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     commands = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:

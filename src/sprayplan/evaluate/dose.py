@@ -301,8 +301,11 @@ def _cv(values: np.ndarray) -> float:
 
 
 def interior_field(plan: Plan) -> BaseGeometry:
-    """The interior ``M'' = erode(M, 2 r)`` of ``plan``'s field (kept by the erosion's cache)."""
-    return erode(plan.field.polygon, plan.footprint.scaled(2.0))
+    """The interior ``M'' = erode(M, 2 r)`` of ``plan``'s field, as ``M'`` eroded by ``r``
+    (erosions by discs compose; ``M'`` is the judge's already and, eroded from a dense
+    field's simplified copy, has far fewer vertices than the field; each is kept by the
+    erosion's cache)."""
+    return erode(erode(plan.field.polygon, plan.footprint), plan.footprint)
 
 
 def dose_figures(plan: Plan, dose: DoseMap) -> DoseFigures:
