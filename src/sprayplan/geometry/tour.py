@@ -149,8 +149,29 @@ def _moves(n: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
 
 
 def _min_plus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Batched min-plus products ``c[k, v, w] = min_u a[k, v, u] + b[k, u, w]``."""
-    return (a[:, :, :, None] + b[:, None, :, :]).min(axis=2)
+    """Batched min-plus products ``c[k, v, w] = min_u a[k, v, u] + b[k, u, w]``, one ``u``
+    at a time (this and the two below): twice as fast as reducing a sum one dimension
+    larger over its inner axis, and exactly the same numbers."""
+    found = a[:, :, 0, None] + b[:, None, 0, :]
+    for u in range(1, a.shape[2]):
+        np.minimum(found, a[:, :, u, None] + b[:, None, u, :], out=found)
+    return found
+
+
+def _through(vector: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """Batched ``c[k, w] = min_u vector[k, u] + matrix[k, u, w]``."""
+    found = vector[:, 0, None] + matrix[:, 0, :]
+    for u in range(1, matrix.shape[1]):
+        np.minimum(found, vector[:, u, None] + matrix[:, u, :], out=found)
+    return found
+
+
+def _onto(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """Batched ``c[k, v] = min_w matrix[k, v, w] + vector[k, w]``."""
+    found = matrix[:, :, 0] + vector[:, 0, None]
+    for w in range(1, matrix.shape[2]):
+        np.minimum(found, matrix[:, :, w] + vector[:, w, None], out=found)
+    return found
 
 
 def _stretch_matrices(step: np.ndarray, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -199,20 +220,16 @@ def stretch_move_costs(
 
     def entering(task: np.ndarray) -> np.ndarray:
         """Least cost of arriving in each variant of ``task`` at position ``i``."""
-        via = (ahead[before][:, :, None] + step[o[before], task]).min(axis=1)
-        return np.where((i == 0)[:, None], first[task], via)
+        return np.where((i == 0)[:, None], first[task], _through(ahead[before], step[o[before], task]))
 
     def leaving(task: np.ndarray) -> np.ndarray:
         """Least cost of finishing from each variant of ``task`` at position ``j``."""
-        onward = (step[task, o[after]] + behind[after][:, None, :]).min(axis=2)
-        return np.where((j == n - 1)[:, None], last[task], onward)
+        return np.where((j == n - 1)[:, None], last[task], _onto(step[task, o[after]], behind[after]))
 
-    def through(vector: np.ndarray, matrix: np.ndarray) -> np.ndarray:
-        return (vector[:, :, None] + matrix).min(axis=1)
-
-    reversed_ = through(entering(o[j]), backward[length, i])
-    moved_after = through(through(entering(o[i + 1]), forward[length - 1, i + 1]), step[o[j], o[i]])
-    moved_before = through(through(entering(o[j]), step[o[j], o[i]]), forward[length - 1, i])
+    swapped = step[o[j], o[i]]
+    reversed_ = _through(entering(o[j]), backward[length, i])
+    moved_after = _through(_through(entering(o[i + 1]), forward[length - 1, i + 1]), swapped)
+    moved_before = _through(_through(entering(o[j]), swapped), forward[length - 1, i])
     found = np.empty(len(i_of))
     found[0::3] = (reversed_ + leaving(o[i])).min(axis=1)
     found[1::3] = (moved_after + leaving(o[i])).min(axis=1)
@@ -236,7 +253,7 @@ def _local_search(costs: _Costs, order: list[int]) -> tuple[list[int], float]:
     def whole_costs(orders: np.ndarray) -> np.ndarray:
         total = first[orders[:, 0]]
         for k in range(1, n):
-            total = (total[:, :, None] + step[orders[:, k - 1], orders[:, k]]).min(axis=1)
+            total = _through(total, step[orders[:, k - 1], orders[:, k]])
         return (total + last[orders[:, -1]]).min(axis=1)
 
     def move_costs(o: np.ndarray) -> tuple[float, np.ndarray]:
