@@ -7,9 +7,12 @@ with growth exponents, peak memory and, when installed, the opencoverage peer.
 
 Fields: regular n-gons of radius 50 m (circle-like, fixed size) at r = 5 m for the vertex
 sweep; regular octagons of radius ``lines x r`` at r = 1 m for the line sweep (about
-``lines`` flight lines). Each figure comes from ``--repeats`` planning calls per round (a
-tenth as many above 200 vertices or lines; the call alone: validation, erosion, search and
-the path), each run of them after a few warm-up calls. The calls are made in ``--rounds``
+``lines`` flight lines). The planners get each n-gon as it is (``simplify=0``): by default
+a field of more than 500 vertices is planned on a copy simplified within 5 cm, and this
+sweep measures the planners themselves at every count. Each figure comes from
+``--repeats`` planning calls per round (a tenth as many above 200 vertices or lines; the
+call alone: validation, erosion, search and the path), each run of them after a few
+warm-up calls. The calls are made in ``--rounds``
 rounds, each round timing every field and planner in turn, and the figure is the median of
 the round medians, with the lowest and highest round median as the spread: a neighbour on
 a shared machine slows whole stretches of seconds (by up to 40 % here), which then spoil
@@ -124,7 +127,7 @@ def sweep(kind: str, sizes: list[int], planners, repeats: int, rounds: int, peer
                 length = float(np.hypot(*np.diff(call(), axis=0).T).sum())
             else:
                 call = lambda ring=ring, radius=radius, name=name: sprayplan.plan(  # noqa: E731
-                    ring, radius=radius, method=name
+                    ring, radius=radius, method=name, simplify=0
                 )
                 length = float(np.hypot(*np.diff(call().waypoints, axis=0).T).sum())
             cells.append((name, size, call, length))

@@ -65,6 +65,24 @@ def test_dense_field_is_planned_on_a_simplified_copy_and_judged_on_the_real_one(
     assert erode(field, 2.5).buffer(1e-6).covers(LineString(plan.waypoints))
 
 
+def test_dense_convex_track_is_simplified_too_and_its_mission_flies_as_planned():
+    """A smooth track whose cleaned boundary is convex: planned on a simplified copy, so
+    its headland ring is not a waypoint per fix, and the ArduCopter model flies it in about
+    the planned time (with a waypoint per fix it slowed at every one, taking twice as long)."""
+    from sprayplan.evaluate.flown import flown_figures
+
+    field = Field.from_local(_track(6 * DENSE_VERTICES, seed=2, noise=1e-5))
+    assert field.is_convex and len(field.vertices) > DENSE_VERTICES
+    plan = sprayplan.plan(field, radius=2.5)
+    assert any("simplified" in note for note in plan.notes)
+    assert len(plan.waypoints) < len(field.vertices) / 4
+    figures = evaluate(plan)
+    assert figures.coverage_reachable >= 0.995 and figures.excursion_outside_eroded_m <= 1e-6
+    assert erode(field.polygon, 2.5).buffer(1e-6).covers(LineString(plan.waypoints))
+    flown = flown_figures(plan)
+    assert flown.flight_time_s <= 1.1 * figures.flight_time_s
+
+
 def test_sparse_fields_are_not_simplified():
     plan = sprayplan.plan(box(0, 0, 40, 30), radius=2.5)
     assert not any("simplified" in note for note in plan.notes)

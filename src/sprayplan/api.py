@@ -26,10 +26,12 @@ from .vehicle.sorties import Resources
 DEFAULT_METHOD = "spray"
 DEFAULT_ALTITUDE_M = 5.0
 DENSE_VERTICES = 500
-"""A field that is not convex (or a no-spray zone) with more vertices than this, such as a
-GNSS track of its edge, is planned on a conservatively simplified copy (see
-:func:`_simplified`): every wiggle of a noisy track is a reflex vertex the planner must
-route round (2000 such vertices took a minute). Convex fields plan fast at any count."""
+"""A field (or a no-spray zone) with more vertices than this, such as a GNSS track of its
+edge, is planned on a conservatively simplified copy (see :func:`_simplified`): every
+wiggle of a noisy track is a reflex vertex the planner must route round (2000 such
+vertices took a minute), and a convex track, which plans fast at any count, would give a
+headland ring of as many waypoints (a smooth 300,000-fix track: 7,102 of them, flown in
+twice the planned time by the ArduCopter model, which slows for every one)."""
 SIMPLIFY_TOLERANCE_M = 0.05
 """Default for how far (m) a dense field is eroded (a zone grown) before it is simplified
 within half as much: the band it may lose along each edge is at most twice this."""
@@ -112,7 +114,7 @@ def plan(
     (tank, battery, application rate) the plan is also cut into ``sorties`` that refill at
     ``refill`` (m; default the take-off point). Parts of the field that cannot be reached
     from the start without leaving the free region come back as ``plan.pieces``, each a
-    mission of its own. A field that is not convex, or a no-spray zone, of more than
+    mission of its own. A field or a no-spray zone of more than
     :data:`DENSE_VERTICES` vertices is planned on a copy simplified within ``simplify`` metres (0: never), the
     field inside the real one, the zones round the real ones; a note says so.
 
@@ -310,7 +312,7 @@ def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
     (:func:`~sprayplan.geometry.region.simplify_inside`); what was done is added to ``notes``."""
     tolerance = _metres(tolerance, "simplify tolerance")
     before = vertex_count(field.polygon)
-    dense = before > DENSE_VERTICES and not field.is_convex
+    dense = before > DENSE_VERTICES
     zone_counts = [vertex_count(z) for z in field.no_spray]
     if tolerance == 0 or not (dense or any(c > DENSE_VERTICES for c in zone_counts)):
         return field

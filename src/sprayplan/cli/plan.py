@@ -104,7 +104,7 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
         type=float,
         default=SIMPLIFY_TOLERANCE_M,
         metavar="M",
-        help=f"a non-convex field or a zone of more than {DENSE_VERTICES} vertices is planned "
+        help=f"a field or a zone of more than {DENSE_VERTICES} vertices is planned "
         f"simplified within 2 M metres, the field inside the real one "
         f"(default {SIMPLIFY_TOLERANCE_M:g}; 0: never)",
     )
