@@ -10,6 +10,7 @@ given (orientation and first vertex) without repeated or collinear vertices;
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -88,6 +89,13 @@ def _drop_collinear(ring: np.ndarray) -> np.ndarray:
     def removable(offset: float) -> bool:
         return abs(offset) <= 1e-9 * scale or 0 < offset <= DENT_TOLERANCE_M
 
+    xs, ys = ring[:, 0].tolist(), ring[:, 1].tolist()
+
+    def offset(a: int, b: int, c: int) -> float:  # _offsets_from_chords of one vertex, in floats
+        chord_x, chord_y = xs[c] - xs[a], ys[c] - ys[a]
+        rel_x, rel_y = xs[b] - xs[a], ys[b] - ys[a]
+        return (chord_x * rel_y - chord_y * rel_x) / max(math.hypot(chord_x, chord_y), 1e-300)
+
     before = [count - 1, *range(count - 1)]
     after = [*range(1, count), 0]
     alive = [True] * count
@@ -101,9 +109,7 @@ def _drop_collinear(ring: np.ndarray) -> np.ndarray:
         left -= 1
         u, w = before[i], after[i]
         after[u], before[w] = w, u
-        changed = [u, w]
-        found = _offsets_from_chords(ring[[before[u], u]], ring[changed], ring[[w, after[w]]])
-        offsets[u], offsets[w] = found.tolist()
+        offsets[u], offsets[w] = offset(before[u], u, w), offset(u, w, after[w])
         i = min(i, u, w)
     return ring[np.array(alive)]
 
