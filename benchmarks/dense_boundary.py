@@ -5,10 +5,12 @@ process, with its wall time (median and spread of ``--rounds`` runs) and peak me
 
     python benchmarks/dense_boundary.py                       # 1,000 and 10,000 vertices
     python benchmarks/dense_boundary.py --vertices 10000 --rounds 5
+    python benchmarks/dense_boundary.py --vertices 100000,300000 --rounds 1
 
 The field: a 300 m x 200 m rounded rectangle (a superellipse) traced by as many fixes as
-``--vertices``, each off the curve by 3 mm of seeded noise (a tenth of the spacing where
-that is less), in WGS84 GeoJSON. The plan is
+``--vertices``, each off the curve by 3 mm of seeded noise (up to 10,000 fixes; beyond,
+less, as ``3 mm x (10,000 / n)^1.5``, so that fixes bunched at the rounded corners do not
+cross), in WGS84 GeoJSON. The plan is
 made on a copy simplified within 5 cm, inside the real field (its note is printed), and
 judged on the real one. Target (issue 18): 10,000 vertices in 2 s.
 
@@ -41,7 +43,7 @@ def write_field(path: Path, vertices: int, seed: int = 1) -> None:
     t = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
     x = 150.0 * np.sign(np.cos(t)) * np.abs(np.cos(t)) ** 0.3
     y = 100.0 * np.sign(np.sin(t)) * np.abs(np.sin(t)) ** 0.3
-    noise = min(0.003, 900.0 / vertices / 10.0)  # 3 mm, less where fixes are closer than 3 cm
+    noise = 0.003 * min(1.0, (10_000 / vertices) ** 1.5)  # m (see the module text)
     xy = np.column_stack([x, y]) + rng.normal(0.0, noise, (vertices, 2))
     if not shapely.Polygon(xy).is_valid:
         raise SystemExit("the generated boundary crosses itself: use fewer vertices")
