@@ -38,10 +38,22 @@ def _track(vertices: int, seed: int, noise: float = 0.003, hole: bool = False) -
 def test_simplified_field_lies_inside_and_loses_at_most_twice_the_tolerance(seed, vertices, tolerance, hole):
     field = _track(vertices, seed, hole=hole)
     assert field.is_valid
-    simple = simplify_inside(field, tolerance)
+    simple, within = simplify_inside(field, tolerance)
     assert vertex_count(simple) < vertex_count(field) / 2
     assert field.covers(simple)
-    assert simple.buffer(1e-9).covers(erode(field, 2.0 * tolerance))
+    assert within == 2.0 * tolerance and simple.buffer(1e-9).covers(erode(field, within))
+
+
+@settings(deadline=None, max_examples=8)
+@given(st.integers(0, 2**32 - 1), st.integers(2500, 4000), st.floats(0.02, 0.2))
+def test_simplified_convex_field_keeps_its_own_vertices_within_the_tolerance(seed, vertices, tolerance):
+    field = shapely.convex_hull(_track(vertices, seed, noise=1e-4))
+    simple, within = simplify_inside(field, tolerance)
+    assert vertex_count(simple) < vertex_count(field) / 2
+    assert field.covers(simple) and within == tolerance
+    assert simple.buffer(1e-9).covers(erode(field, tolerance))
+    kept = {tuple(p) for p in shapely.get_coordinates(field)}
+    assert all(tuple(p) in kept for p in shapely.get_coordinates(simple))
 
 
 @settings(deadline=None, max_examples=8)

@@ -308,15 +308,16 @@ def _metres(value: object, name: str) -> float:
 
 def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
     """``field`` with each dense polygon simplified conservatively: the field inside the real
-    one, each no-spray zone round the real one, each within ``2 tolerance`` metres of it
-    (:func:`~sprayplan.geometry.region.simplify_inside`); what was done is added to ``notes``."""
+    one (within ``tolerance`` metres of it where convex, ``2 tolerance`` otherwise:
+    :func:`~sprayplan.geometry.region.simplify_inside`), each no-spray zone round the real
+    one within ``2 tolerance``; what was done is added to ``notes``."""
     tolerance = _metres(tolerance, "simplify tolerance")
     before = vertex_count(field.polygon)
     dense = before > DENSE_VERTICES
     zone_counts = [vertex_count(z) for z in field.no_spray]
     if tolerance == 0 or not (dense or any(c > DENSE_VERTICES for c in zone_counts)):
         return field
-    polygon = simplify_inside(field.polygon, tolerance) if dense else field.polygon
+    polygon, within = simplify_inside(field.polygon, tolerance) if dense else (field.polygon, 0.0)
     zones = tuple(
         simplify_outside(z, tolerance) if count > DENSE_VERTICES else z
         for z, count in zip(field.no_spray, zone_counts, strict=True)
@@ -325,7 +326,7 @@ def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
     if after < before:
         notes.append(
             f"the field's {before} vertices were simplified to {after} for planning, inside the "
-            f"field and within {2 * tolerance:g} m of its edge (simplify tolerance {tolerance:g} m)"
+            f"field and within {within:g} m of its edge (simplify tolerance {tolerance:g} m)"
         )
     for k, (count, simple) in enumerate(zip(zone_counts, zones, strict=True)):
         if vertex_count(simple) < count:

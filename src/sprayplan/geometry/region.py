@@ -286,18 +286,22 @@ def vertex_count(geometry: BaseGeometry) -> int:
     return sum(len(r.coords) - 1 for p in polygons_of(geometry) for r in [p.exterior, *p.interiors])
 
 
-def simplify_inside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
-    """A polygon with fewer vertices that lies inside ``polygon`` (m) and contains the
-    polygon eroded by ``2 tolerance``: the polygon eroded by ``tolerance``, then
-    simplified (Douglas-Peucker, topology kept) within half of it, which moves no point of
-    a ring further than that. ``polygon`` itself when the result would not lie inside it
-    (checked)."""
-    # GEOS's plain erosion: the result is checked to lie inside below, so it need not be conservative
-    inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
-    simplified = shapely.simplify(inner, tolerance / 2.0, preserve_topology=True)
+def simplify_inside(polygon: BaseGeometry, tolerance: float) -> tuple[BaseGeometry, float]:
+    """A polygon with fewer vertices that lies inside ``polygon`` (m), and how far (m) at
+    most its boundary lies from the polygon's: a convex polygon simplified (Douglas-Peucker)
+    within ``tolerance``, whose kept vertices' chords lie inside it; any other eroded by
+    ``tolerance``, then simplified (topology kept) within half of it, which moves no point
+    of a ring further than that (``2 tolerance``). ``polygon`` itself (and 0) when the
+    result would not lie inside it (checked)."""
+    if _is_convex(polygon):
+        simplified, bound = shapely.simplify(polygon, tolerance, preserve_topology=True), tolerance
+    else:
+        # GEOS's plain erosion: the result is checked to lie inside below, so it need not be conservative
+        inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
+        simplified, bound = shapely.simplify(inner, tolerance / 2.0, preserve_topology=True), 2.0 * tolerance
     if simplified.is_empty or not simplified.is_valid or not polygon.covers(simplified):
-        return polygon
-    return simplified
+        return polygon, 0.0
+    return simplified, bound
 
 
 def simplify_outside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
