@@ -26,6 +26,9 @@ ARC_TURN_MAX = math.radians(30.0)
 """A vertex turning by more than this is a corner, not part of an arc."""
 ARC_TURN_MIN = math.radians(0.05)
 """A vertex turning by less than this goes straight on (a vertex of a straight stretch)."""
+LOOK_AHEAD = 8
+"""Later legs first tested from a kept leg (doubled while all pass): the same new legs as
+testing all at once, for a fraction of the tests (a kept leg reaches four on average)."""
 
 
 def _turns(points: np.ndarray) -> np.ndarray:
@@ -77,14 +80,20 @@ def _simplified_run(points: np.ndarray, first: int, last: int, tolerance: float,
     previous = points[first - 1]
     while i < len(legs) - 1:
         p, u = starts[i], directions[i]
-        q, w = starts[i + 1 :], directions[i + 1 :]
-        det = u[0] * w[:, 1] - u[1] * w[:, 0]
-        crossing = np.abs(det) >= 1e-12
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = ((q[:, 0] - p[0]) * w[:, 1] - (q[:, 1] - p[1]) * w[:, 0]) / det
-            crosses = p + t[:, None] * u  # parallel legs' rows are not used
-        near = np.zeros(len(q), bool)
-        near[crossing] = shapely.distance(shapely.points(crosses[crossing]), chain) <= tolerance
+        # the later legs a few at a time, more while all pass: a kept leg reaches a few legs on
+        ahead = LOOK_AHEAD
+        while True:
+            q, w = starts[i + 1 : i + 1 + ahead], directions[i + 1 : i + 1 + ahead]
+            det = u[0] * w[:, 1] - u[1] * w[:, 0]
+            crossing = np.abs(det) >= 1e-12
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = ((q[:, 0] - p[0]) * w[:, 1] - (q[:, 1] - p[1]) * w[:, 0]) / det
+                crosses = p + t[:, None] * u  # parallel legs' rows are not used
+            near = np.zeros(len(q), bool)
+            near[crossing] = shapely.distance(shapely.points(crosses[crossing]), chain) <= tolerance
+            if not near.all() or i + 1 + ahead >= len(legs):
+                break
+            ahead *= 2
         reach = int(np.argmin(near)) if not near.all() else len(near)  # the tests hold up to here
         if allowed is not None and reach:
             inside = shapely.covers(
