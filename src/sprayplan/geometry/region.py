@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .polyline import cyclic_next, cyclic_previous, signed_area
@@ -294,7 +294,7 @@ def simplify_inside(polygon: BaseGeometry, tolerance: float) -> tuple[BaseGeomet
     of a ring further than that (``2 tolerance``). ``polygon`` itself (and 0) when the
     result would not lie inside it (checked)."""
     if _is_convex(polygon):
-        simplified, bound = shapely.simplify(polygon, tolerance, preserve_topology=True), tolerance
+        simplified, bound = _simplified_convex(polygon, tolerance), tolerance
     else:
         # GEOS's plain erosion: the result is checked to lie inside below, so it need not be conservative
         inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
@@ -302,6 +302,24 @@ def simplify_inside(polygon: BaseGeometry, tolerance: float) -> tuple[BaseGeomet
     if simplified.is_empty or not simplified.is_valid or not polygon.covers(simplified):
         return polygon, 0.0
     return simplified, bound
+
+
+def _simplified_convex(polygon: Polygon, tolerance: float) -> Polygon:
+    """Douglas-Peucker on the ring as two open chains between its westmost and eastmost
+    vertices, both kept: GEOS simplifies a closed ring and then drops its start vertex too
+    when that lies within ``tolerance`` of its new neighbours' chord, which moves the
+    vertices dropped before it up to twice as far (0.025 m at 0.023 m on a 2,674-fix
+    track)."""
+    ring = shapely.get_coordinates(polygon.exterior)[:-1]
+    west, east = sorted((int(np.argmin(ring[:, 0])), int(np.argmax(ring[:, 0]))))
+    if west == east:
+        return polygon
+    chains = (ring[west : east + 1], np.concatenate([ring[east:], ring[: west + 1]]))
+    kept = [
+        shapely.get_coordinates(shapely.simplify(LineString(chain), tolerance, preserve_topology=False))[:-1]
+        for chain in chains
+    ]
+    return Polygon(np.concatenate(kept))
 
 
 def simplify_outside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
