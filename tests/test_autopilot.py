@@ -8,14 +8,21 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
-from shapely.geometry import Polygon
+from shapely.geometry import Point, Polygon
 
 import sprayplan
 from sprayplan.core.field import Field
 from sprayplan.core.plan import Plan
 from sprayplan.errors import InputError
 from sprayplan.evaluate import evaluate
-from sprayplan.evaluate.flown import flown_figures, flown_report, judged, recommend_spray_speed_min
+from sprayplan.evaluate.flown import (
+    ADVICE_MARGIN,
+    ADVICE_TOLERANCE,
+    flown_figures,
+    flown_report,
+    judged,
+    recommend_spray_speed_min,
+)
 from sprayplan.geometry.coverage import excursion
 from sprayplan.geometry.region import erode
 from sprayplan.vehicle.autopilot import (
@@ -154,6 +161,23 @@ def test_recommended_spray_speed_min_is_a_valid_setting():
     assert figures.coverage_reachable >= best.coverage_reachable - 1e-3
 
 
+def test_the_advice_keeps_a_margin_below_the_speed_a_dense_ring_is_crawled_at():
+    """A round plaza drawn with 64 vertices: the model crawls its headland ring at about
+    0.81 m/s, so 80 cm/s keeps the coverage only at the edge of the pump's threshold; the
+    advice is a setting whose flight, and the flight 10 % above it, both keep it."""
+    plan = sprayplan.plan(Point(0.0, 0.0).buffer(20.0, quad_segs=16), radius=2.5, speed=4.0)
+    flight = fly(plan, model=AutopilotModel(spray_speed_min=0.0))
+    best = judged(plan, flight)
+    ring = flight.commanded[:-1] & (np.hypot(*flight.points[:-1].T) > 16.0)  # the headland ring
+    crawl = float(np.median(np.hypot(*np.diff(flight.points, axis=0).T)[ring] / np.diff(flight.time)[ring]))
+    assert 0.8 < crawl < 0.8 * (1.0 + ADVICE_MARGIN)
+    value, _ = recommend_spray_speed_min(plan)
+    assert value < crawl / (1.0 + ADVICE_MARGIN)
+    for setting in (value, value * (1.0 + ADVICE_MARGIN)):
+        figures = judged(plan, flight.with_pump(AutopilotModel(spray_speed_min=setting)))
+        assert figures.coverage_reachable >= best.coverage_reachable - ADVICE_TOLERANCE
+
+
 def test_a_descent_between_legs_is_flown_where_the_plan_drops():
     plan = _plan([(5, 5), (20, 5), (20, 5), (35, 5)], spray=[True, False, True], altitudes=[4, 4, 2, 2])
     flown = fly(plan)
@@ -205,7 +229,11 @@ def test_margin_keeps_the_path_further_in():
 def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
     """The chase filters (discretised and run without scipy.signal) agree with scipy.signal's
     cont2discrete, ss2tf and lfilter, the reference implementation, whether their response
-    decays within the samples (divided out in the frequency domain) or not."""
+    decays within the samples (divided out in the frequency domain) or not. The
+    coefficients are compared with scipy's, and the run with lfilter on the same
+    coefficients: a chase with poles near 1 (0.998 at kp 0.375, tau 1, 10 ms steps) or
+    outside it (``tau kp > 1``) turns the coefficients' 1e-14 rounding into 2e-9 of its
+    output, which says nothing of the run."""
     from scipy import signal
 
     a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-kv * kp / tau, -kv / tau, -1.0 / tau]])
@@ -218,7 +246,7 @@ def test_tracking_filters_match_scipy_signal(kp, kv, tau, step, seed):
         ref_num, ref_den = signal.ss2tf(ad, bd, cd, dd, input=k)
         assert np.allclose(num, np.ravel(ref_num), atol=1e-12)
         assert np.allclose(den, np.ravel(ref_den), atol=1e-12)
-        reference += signal.lfilter(np.ravel(ref_num), np.ravel(ref_den), inputs[k], axis=0)
+        reference += signal.lfilter(num, den, inputs[k], axis=0)
     found = _filtered(filters, tuple(inputs))
     assert np.allclose(found, reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from pymavlink import mavwp
-from shapely.geometry import Polygon, box
+from shapely.geometry import Point, Polygon, box
 
 import sprayplan
 from sprayplan.core.field import Field
@@ -297,6 +297,17 @@ def test_the_court_is_flown_inside_with_the_elliptical_sprinkler_across_the_line
 
 def test_a_field_with_two_obstacles_is_flown_round_them_inside_its_fence(tmp_path):
     plan = obstacle_plan(margin=TRACKING_MARGIN_M[2.0])
+    telemetry, track, figures, _ = fly_and_judge(tmp_path, plan)
+    assert_flown_inside_and_complete(telemetry, track, figures, plan)
+
+
+def test_a_round_plaza_drawn_as_a_buffered_point_is_sprayed_all_round_at_the_advised_pump_speed(tmp_path):
+    """A circle as GIS software draws one (a point buffered, 64 vertices): ArduCopter crawls
+    its headland ring of 2 m legs at about 0.8 m/s, and the advice keeps its margin below
+    that speed. Advised at 80 cm/s, the model's own threshold, the pump paused round the
+    ring (reachable coverage 0.921)."""
+    field = Field.from_local(Point(0.0, 0.0).buffer(20.0, quad_segs=16), ORIGIN, "round plaza")
+    plan = sprayplan.plan(field, radius=2.5, speed=4.0, margin=TRACKING_MARGIN_M[4.0])
     telemetry, track, figures, _ = fly_and_judge(tmp_path, plan)
     assert_flown_inside_and_complete(telemetry, track, figures, plan)
 

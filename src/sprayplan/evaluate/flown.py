@@ -26,6 +26,11 @@ from .figures import Figures, evaluate, judged_regions
 
 ADVICE_TOLERANCE = 1e-3
 """The advised ``SPRAY_SPEED_MIN`` loses at most this share of reachable coverage."""
+ADVICE_MARGIN = 0.1
+"""... and so does a setting this share above it: the pump must not run at the edge of its
+threshold. A round plaza drawn with 64 vertices is crawled round its headland ring at
+0.807 m/s in the model; advised at 80 cm/s, ArduCopter SITL's pump paused on that ring
+(reachable coverage 0.921, the model's 0.9989); at 60 cm/s it did not (0.9984)."""
 
 
 @dataclass(frozen=True)
@@ -142,9 +147,10 @@ def recommend_spray_speed_min(
     tolerance: float = ADVICE_TOLERANCE,
     flown: FlownPath | None = None,
 ) -> tuple[float, FlownFigures]:
-    """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight loses less than
-    ``tolerance`` of reachable coverage against the flight with the pump never pausing
-    (``flown``: the model's flight of ``plan`` with these holds, when already flown)."""
+    """The largest ``SPRAY_SPEED_MIN`` (m/s, from 1.0 down) whose flight, and the flight
+    with a setting :data:`ADVICE_MARGIN` above it, lose less than ``tolerance`` of reachable
+    coverage against the flight with the pump never pausing (``flown``: the model's flight
+    of ``plan`` with these holds, when already flown)."""
     model = model or AutopilotModel()
     flown = fly(plan, vehicle, model, holds) if flown is None else flown
     return _recommend(_Pumped(plan, flown), model, tolerance)
@@ -152,9 +158,14 @@ def recommend_spray_speed_min(
 
 def _recommend(pumped: _Pumped, model: AutopilotModel, tolerance: float) -> tuple[float, FlownFigures]:
     best = pumped.figures(replace(model, spray_speed_min=0.0))
+
+    def keeps(setting: float) -> FlownFigures | None:
+        figures = pumped.figures(replace(model, spray_speed_min=setting))
+        return figures if figures.coverage_reachable >= best.coverage_reachable - tolerance else None
+
     for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = pumped.figures(replace(model, spray_speed_min=candidate))
-        if figures.coverage_reachable >= best.coverage_reachable - tolerance:
+        figures = keeps(candidate)
+        if figures is not None and keeps(candidate * (1.0 + ADVICE_MARGIN)) is not None:
             return candidate, figures
     return 0.0, best
 

@@ -504,10 +504,11 @@ def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
     ``sum_i a_i y[n - i] = sum_k sum_i b_k,i u_k[n - i]``, the numerators convolved in time
     and the denominator divided out in the frequency domain (numpy's FFT) over zeros past
     the end until the response has decayed (:data:`RESPONSE_LEFT`, from its slowest pole),
-    so that the circular solution is the causal one: ``scipy.signal`` (0.7 s) and
-    ``scipy.linalg`` (0.25 s) take longer to import than the flight to model. A response
-    that outlasts the flight (a chase barely damped, or unstable: ``tau kp >= 1``) is solved
-    in time as one banded lower-triangular system (LAPACK)."""
+    so that the circular solution is the causal one: ``scipy.signal`` takes 0.7 s to
+    import, longer than the flight to model. A response that outlasts the flight (a chase
+    barely damped, or unstable: ``tau kp >= 1``) is run in time by ``scipy.signal.lfilter``,
+    whose recurrence is the definition: an unstable one grows every rounding error, and
+    LAPACK's banded solve, which pivots, grew them otherwise (2e-7 m apart in 2,000 steps)."""
     a = filters[0][1]
     length = len(inputs[0])
     rhs = np.zeros(np.shape(inputs[0]))
@@ -524,13 +525,9 @@ def _filtered(filters: tuple, inputs: tuple) -> np.ndarray:
     else:
         tail = len(a)
     if tail > length:
-        from scipy.linalg import solve_banded
+        from scipy.signal import lfilter
 
-        order = len(a) - 1
-        bands = np.zeros((order + 1, length))
-        for i, coefficient in enumerate(a):
-            bands[i, : length - i] = coefficient
-        return solve_banded((order, 0), bands, rhs)
+        return lfilter([1.0], a, rhs, axis=0)
     size = 1 << int(np.ceil(np.log2(length + tail)))
     flat = np.reshape(rhs, (length, -1))
     spectrum = np.fft.rfft(flat, size, axis=0) / np.fft.rfft(a, size)[:, None]
