@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from shapely.geometry import Polygon, box
+from shapely.geometry import Point, Polygon, box
 from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,6 +70,7 @@ def cases() -> list[Case]:
         Case("court, elliptical sprinkler", Polygon(demo.court_field().polygon), None, 2.0, sprinkler=True),
         Case("rectangle 60 x 30", box(0, 0, 60, 30), 2.5, 4.0),
         Case("hectare", box(0, 0, 100, 100), 5.0, 4.0),
+        Case("round plaza, 64 vertices", Point(0.0, 0.0).buffer(20.0, quad_segs=16), 2.5, 4.0),
     ]
     for index, radius, speed in (
         (5, 5.0, 4.0),

@@ -60,16 +60,20 @@ def judge_track(
     ground it wets, when known."""
     wet = track.wet(plan.footprint, plan.altitude) if wet is None else wet
     target = plan.field.target
-    reach = reachable(target, plan.footprint)
     covered = robust(shapely.intersection, wet, target).area
-    covered_reach = robust(shapely.intersection, wet, reach).area
     return FlownFigures(
         flight_time_s=track.duration,
         coverage_field=covered / target.area,
-        coverage_reachable=covered_reach / reach.area if reach.area > 0 else 1.0,
+        coverage_reachable=_reachable_coverage(plan, wet),
         off_target_area_m2=float(robust(shapely.difference, wet, target).area),
         **(_excursions(plan, track) if same_path is None else _excursions_of(same_path)),
     )
+
+
+def _reachable_coverage(plan: Plan, wet: BaseGeometry) -> float:
+    """Share of the plan's reachable target that ``wet`` covers."""
+    reach = reachable(plan.field.target, plan.footprint)
+    return robust(shapely.intersection, wet, reach).area / reach.area if reach.area > 0 else 1.0
 
 
 def _excursions(plan: Plan, track: Track) -> dict[str, float]:
@@ -117,24 +121,37 @@ def judged(
 
 class _Pumped:
     """One flight with its pump run by different ``SPRAY_SPEED_MIN`` settings, each distinct
-    run of the pump judged once: a setting often pauses it nowhere another does not."""
+    run of the pump swept and judged once: a setting often pauses it nowhere another does
+    not."""
 
     def __init__(self, plan: Plan, flown: FlownPath, wet: BaseGeometry | None = None) -> None:
         """``wet``: the ground ``flown`` wets with its pump run as it is, when known."""
         self._plan, self._flown = plan, flown
+        self._wets: list[tuple[np.ndarray, BaseGeometry]] = [] if wet is None else [(flown.pumping, wet)]
         self._judged: list[tuple[np.ndarray, FlownFigures]] = []
-        self._wet = None if wet is None else (flown.pumping, wet)
 
     def flight(self, model: AutopilotModel) -> FlownPath:
         return self._flown.with_pump(model)
+
+    def _wet(self, path: FlownPath) -> BaseGeometry:
+        for pumping, wet in self._wets:
+            if np.array_equal(pumping, path.pumping):
+                return wet
+        wet = path.track.wet(self._plan.footprint, self._plan.altitude)
+        self._wets.append((path.pumping, wet))
+        return wet
+
+    def coverage_reachable(self, model: AutopilotModel) -> float:
+        """The flight's reachable coverage alone (what the advice compares)."""
+        return _reachable_coverage(self._plan, self._wet(self.flight(model)))
 
     def figures(self, model: AutopilotModel) -> FlownFigures:
         path = self.flight(model)
         for pumping, figures in self._judged:
             if np.array_equal(pumping, path.pumping):
                 return figures
-        wet = self._wet[1] if self._wet and np.array_equal(self._wet[0], path.pumping) else None
-        figures = judged(self._plan, path, self._judged[0][1] if self._judged else None, wet)
+        same_path = self._judged[0][1] if self._judged else None
+        figures = judged(self._plan, path, same_path, self._wet(path))
         self._judged.append((path.pumping, figures))
         return figures
 
@@ -157,17 +174,17 @@ def recommend_spray_speed_min(
 
 
 def _recommend(pumped: _Pumped, model: AutopilotModel, tolerance: float) -> tuple[float, FlownFigures]:
-    best = pumped.figures(replace(model, spray_speed_min=0.0))
+    never_paused = replace(model, spray_speed_min=0.0)
+    best = pumped.coverage_reachable(never_paused)
 
-    def keeps(setting: float) -> FlownFigures | None:
-        figures = pumped.figures(replace(model, spray_speed_min=setting))
-        return figures if figures.coverage_reachable >= best.coverage_reachable - tolerance else None
+    def keeps(setting: float) -> bool:
+        return pumped.coverage_reachable(replace(model, spray_speed_min=setting)) >= best - tolerance
 
     for candidate in (1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
-        figures = keeps(candidate)
-        if figures is not None and keeps(candidate * (1.0 + ADVICE_MARGIN)) is not None:
-            return candidate, figures
-    return 0.0, best
+        # the higher setting first: it is the one that fails, and then the candidate need not be swept
+        if keeps(candidate * (1.0 + ADVICE_MARGIN)) and keeps(candidate):
+            return candidate, pumped.figures(replace(model, spray_speed_min=candidate))
+    return 0.0, pumped.figures(never_paused)
 
 
 @dataclass(frozen=True)
