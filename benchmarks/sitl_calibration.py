@@ -71,6 +71,15 @@ def cases() -> list[Case]:
         Case("rectangle 60 x 30", box(0, 0, 60, 30), 2.5, 4.0),
         Case("hectare", box(0, 0, 100, 100), 5.0, 4.0),
         Case("round plaza, 64 vertices", Point(0.0, 0.0).buffer(20.0, quad_segs=16), 2.5, 4.0),
+        # as GIS software draws a circle: planned on 128 of its vertices, and as drawn
+        Case("round plaza, 256 vertices", Point(0.0, 0.0).buffer(20.0, quad_segs=64), 2.5, 4.0),
+        Case(
+            "round plaza, 256 vertices as drawn",
+            Point(0.0, 0.0).buffer(20.0, quad_segs=64),
+            2.5,
+            4.0,
+            keywords={"simplify": 0},
+        ),
     ]
     for index, radius, speed in (
         (5, 5.0, 4.0),

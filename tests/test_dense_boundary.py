@@ -41,7 +41,34 @@ def test_simplified_field_lies_inside_and_loses_at_most_twice_the_tolerance(seed
     simple, within = simplify_inside(field, tolerance)
     assert vertex_count(simple) < vertex_count(field) / 2
     assert field.covers(simple)
-    assert within == 2.0 * tolerance and simple.buffer(1e-9).covers(erode(field, within))
+    assert within in (tolerance, 2.0 * tolerance) and simple.buffer(1e-9).covers(erode(field, within))
+
+
+def _wavy(vertices: int, seed: int) -> Polygon:
+    """A smooth non-convex field (m): a circle of radius 30 m with a few waves of up to
+    40 % on its radius, drawn with ``vertices`` points, as a GIS curve is."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
+    radius = 30.0 * (
+        1.0 + sum(rng.uniform(0.0, 0.4 / k) * np.sin(k * t + rng.uniform(0, 6.3)) for k in (2, 3, 5))
+    )
+    return Polygon(np.column_stack([radius * np.cos(t), radius * np.sin(t)]))
+
+
+@settings(deadline=None, max_examples=25)
+@given(st.integers(0, 2**32 - 1), st.integers(120, 600), st.floats(0.005, 0.1))
+def test_a_smooth_field_simplified_on_its_own_vertices_lies_inside_within_the_tolerance(
+    seed, vertices, tolerance
+):
+    """Where the kept vertices' chords lie inside a non-convex field too, the field is
+    simplified on them: every point of it deeper than the tolerance is kept."""
+    field = _wavy(vertices, seed)
+    simple, within = simplify_inside(field, tolerance)
+    assert field.covers(simple) and within in (tolerance, 2.0 * tolerance)
+    assert simple.buffer(1e-9).covers(erode(field, within))
+    if within == tolerance:
+        kept = {tuple(p) for p in shapely.get_coordinates(field)}
+        assert all(tuple(p) in kept for p in shapely.get_coordinates(simple))
 
 
 @settings(deadline=None, max_examples=8)
@@ -93,6 +120,28 @@ def test_dense_convex_track_is_simplified_too_and_its_mission_flies_as_planned()
     assert erode(field.polygon, 2.5).buffer(1e-6).covers(LineString(plan.waypoints))
     flown = flown_figures(plan)
     assert flown.flight_time_s <= 1.1 * figures.flight_time_s
+
+
+@pytest.mark.parametrize(("shape", "faster"), [("circle", 0.75), ("wavy", 0.9)])
+def test_a_round_field_is_simplified_within_a_thousandth_of_its_area_and_flown_faster(shape, faster):
+    """A circle as GIS software draws one (256 vertices) and a smooth non-convex field (455
+    once cleaned): ArduCopter crawls a ring of half-metre legs, so they are planned on a
+    copy that loses at most ROUND_LOSS of the area, and the model flies that plan in at
+    most ``faster`` of the time (0.70 and 0.81 when written)."""
+    from sprayplan.api import ROUND_LOSS, ROUND_VERTICES
+    from sprayplan.evaluate.flown import flown_figures
+
+    polygon = shapely.Point(0.0, 0.0).buffer(20.0, quad_segs=64) if shape == "circle" else _wavy(500, seed=3)
+    assert ROUND_VERTICES < vertex_count(polygon) <= DENSE_VERTICES
+    exact = sprayplan.plan(polygon, radius=2.5, speed=4.0, simplify=0)
+    plan = sprayplan.plan(polygon, radius=2.5, speed=4.0)
+    (note,) = [note for note in plan.notes if "simplified" in note]
+    within = float(note.split("within ")[1].split(" m")[0])  # two significant digits
+    assert within <= float(f"{ROUND_LOSS * polygon.area / polygon.length:.2g}")
+    figures, exact_figures = evaluate(plan), evaluate(exact)
+    assert figures.excursion_outside_eroded_m <= 1e-6 and figures.off_target_area_m2 <= 1e-6
+    assert figures.coverage_reachable >= exact_figures.coverage_reachable - ROUND_LOSS
+    assert flown_figures(plan).flight_time_s <= faster * flown_figures(exact).flight_time_s
 
 
 def test_sparse_fields_are_not_simplified():

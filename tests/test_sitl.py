@@ -312,6 +312,22 @@ def test_a_round_plaza_drawn_as_a_buffered_point_is_sprayed_all_round_at_the_adv
     assert_flown_inside_and_complete(telemetry, track, figures, plan)
 
 
+def test_a_round_plaza_drawn_with_256_vertices_is_flown_on_fewer_and_a_third_faster(tmp_path):
+    """The same plaza with 256 vertices, half-metre edges: ArduCopter crawls them (flown as
+    drawn: 478 s in SITL, 475 s in the model). Planned on a copy within 1 cm of its edge, it
+    is flown inside and complete in at most 0.75 of the model's time for the drawn one."""
+    from sprayplan.evaluate.flown import flown_figures
+
+    polygon = Point(0.0, 0.0).buffer(20.0, quad_segs=64)
+    as_drawn = sprayplan.plan(Field.from_local(polygon, ORIGIN), radius=2.5, speed=4.0, simplify=0)
+    field = Field.from_local(polygon, ORIGIN, "round plaza, 256 vertices")
+    plan = sprayplan.plan(field, radius=2.5, speed=4.0, margin=TRACKING_MARGIN_M[4.0])
+    assert any("simplified" in note for note in plan.notes)
+    telemetry, track, figures, _ = fly_and_judge(tmp_path, plan)
+    assert_flown_inside_and_complete(telemetry, track, figures, plan)
+    assert figures.flight_time_s <= 0.75 * flown_figures(as_drawn).flight_time_s
+
+
 def test_a_hectare_is_flown_in_sorties_one_after_another(tmp_path):
     field = Field.from_local(box(0, 0, 100, 100), ORIGIN, "hectare")
     plan = sprayplan.plan(

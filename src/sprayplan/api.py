@@ -32,6 +32,16 @@ wiggle of a noisy track is a reflex vertex the planner must route round (2000 su
 vertices took a minute), and a convex track, which plans fast at any count, would give a
 headland ring of as many waypoints (a smooth 300,000-fix track: 7,102 of them, flown in
 twice the planned time by the ArduCopter model, which slows for every one)."""
+ROUND_VERTICES = 100
+"""A field of more vertices than this, and at most :data:`DENSE_VERTICES`, such as a circle
+GIS software draws with 256, is planned on a copy simplified within at most
+:data:`ROUND_LOSS` of its area (see :func:`_simplified`): ArduCopter plans each leg to stop
+at the end of the next, so it crawls a ring of short legs (a plaza of radius 20 m drawn
+with 256 vertices, r = 2.5 m, 4 m/s: 475 s in the ArduCopter model, 478 s in SITL; on 128
+of its vertices, within 1 cm of its edge, 331 s for 0.03 % of its reachable coverage)."""
+ROUND_LOSS = 1e-3
+"""Share of a round field's area (:data:`ROUND_VERTICES`) its simplification may lose: the
+band within ``ROUND_LOSS area / perimeter`` metres of its edge."""
 SIMPLIFY_TOLERANCE_M = 0.05
 """Default for how far (m) a dense field is eroded (a zone grown) before it is simplified
 within half as much: the band it may lose along each edge is at most twice this."""
@@ -116,7 +126,9 @@ def plan(
     from the start without leaving the free region come back as ``plan.pieces``, each a
     mission of its own. A field or a no-spray zone of more than
     :data:`DENSE_VERTICES` vertices is planned on a copy simplified within ``simplify`` metres (0: never), the
-    field inside the real one, the zones round the real ones; a note says so.
+    field inside the real one, the zones round the real ones; a field of more than
+    :data:`ROUND_VERTICES` on one within at most ``simplify`` and :data:`ROUND_LOSS` of its
+    area; a note says so.
 
     ``spacing`` (m) is the distance between lines for the planners that take one (``spray``,
     ``pieces``); ``None`` is the sprinkler's effective swath: the widest spacing at which
@@ -309,24 +321,38 @@ def _metres(value: object, name: str) -> float:
 def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
     """``field`` with each dense polygon simplified conservatively: the field inside the real
     one (within ``tolerance`` metres of it where convex, ``2 tolerance`` otherwise:
-    :func:`~sprayplan.geometry.region.simplify_inside`), each no-spray zone round the real
-    one within ``2 tolerance``; what was done is added to ``notes``."""
+    :func:`~sprayplan.geometry.region.simplify_inside`; a round field within less, see
+    :func:`_simplified_round`), each no-spray zone round the real one within ``2
+    tolerance``; what was done is added to ``notes``."""
     tolerance = _metres(tolerance, "simplify tolerance")
     before = vertex_count(field.polygon)
     dense = before > DENSE_VERTICES
+    round_field = ROUND_VERTICES < before <= DENSE_VERTICES
     zone_counts = [vertex_count(z) for z in field.no_spray]
-    if tolerance == 0 or not (dense or any(c > DENSE_VERTICES for c in zone_counts)):
+    if tolerance == 0 or not (dense or round_field or any(c > DENSE_VERTICES for c in zone_counts)):
         return field
-    polygon, within = simplify_inside(field.polygon, tolerance) if dense else (field.polygon, 0.0)
+    if dense:
+        polygon, within = simplify_inside(field.polygon, tolerance)
+    elif round_field:
+        polygon, within = _simplified_round(field.polygon, tolerance)
+    else:
+        polygon, within = field.polygon, 0.0
     zones = tuple(
         simplify_outside(z, tolerance) if count > DENSE_VERTICES else z
         for z, count in zip(field.no_spray, zone_counts, strict=True)
     )
     after = vertex_count(polygon)
-    if after < before:
+    if after >= before:  # an erosion that dropped no vertex would only lose ground
+        polygon, after = field.polygon, before
+    else:
+        why = (
+            f"simplify tolerance {tolerance:g} m"
+            if dense
+            else f"at most {ROUND_LOSS:.1%} of its area, so that ArduCopter does not crawl its short edges"
+        )
         notes.append(
             f"the field's {before} vertices were simplified to {after} for planning, inside the "
-            f"field and within {within:g} m of its edge (simplify tolerance {tolerance:g} m)"
+            f"field and within {within:.2g} m of its edge ({why})"
         )
     for k, (count, simple) in enumerate(zip(zone_counts, zones, strict=True)):
         if vertex_count(simple) < count:
@@ -335,6 +361,16 @@ def _simplified(field: Field, tolerance: object, notes: list[str]) -> Field:
                 f"{vertex_count(simple)}, round the zone and within {2 * tolerance:g} m of it"
             )
     return Field(polygon, field.origin, field.name, zones)
+
+
+def _simplified_round(polygon: BaseGeometry, tolerance: float) -> tuple[BaseGeometry, float]:
+    """:func:`~sprayplan.geometry.region.simplify_inside` within ``tolerance`` metres, or less
+    so that the band it may lose along the edge is at most :data:`ROUND_LOSS` of the area."""
+    band = min(tolerance, ROUND_LOSS * polygon.area / polygon.length)
+    simple, within = simplify_inside(polygon, band)
+    if within > band:  # not convex: the bound is twice the tolerance
+        simple, within = simplify_inside(polygon, band / 2.0)
+    return simple, within
 
 
 def _shrunk(field: Field, margin: object) -> Field:

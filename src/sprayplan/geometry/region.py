@@ -288,28 +288,32 @@ def vertex_count(geometry: BaseGeometry) -> int:
 
 def simplify_inside(polygon: BaseGeometry, tolerance: float) -> tuple[BaseGeometry, float]:
     """A polygon with fewer vertices that lies inside ``polygon`` (m), and how far (m) at
-    most its boundary lies from the polygon's: a convex polygon simplified (Douglas-Peucker)
-    within ``tolerance``, whose kept vertices' chords lie inside it; any other eroded by
-    ``tolerance``, then simplified (topology kept) within half of it, which moves no point
-    of a ring further than that (``2 tolerance``). ``polygon`` itself (and 0) when the
-    result would not lie inside it (checked)."""
-    if _is_convex(polygon):
-        simplified, bound = _simplified_convex(polygon, tolerance), tolerance
-    else:
-        # GEOS's plain erosion: the result is checked to lie inside below, so it need not be conservative
-        inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
-        simplified, bound = shapely.simplify(inner, tolerance / 2.0, preserve_topology=True), 2.0 * tolerance
-    if simplified.is_empty or not simplified.is_valid or not polygon.covers(simplified):
-        return polygon, 0.0
-    return simplified, bound
+    most its boundary lies from the polygon's: a polygon without holes simplified
+    (Douglas-Peucker) within ``tolerance`` on its own vertices where their chords lie inside
+    it (always where it is convex); any other eroded by ``tolerance``, then simplified
+    (topology kept) within half of it, which moves no point of a ring further than that
+    (``2 tolerance``). ``polygon`` itself (and 0) when neither lies inside it (checked)."""
+    if isinstance(polygon, Polygon) and not polygon.interiors:
+        own = simplified_ring(polygon, tolerance)
+        if _lies_inside(own, polygon):
+            return own, tolerance
+    # GEOS's plain erosion: the result is checked to lie inside, so it need not be conservative
+    inner = shapely.buffer(polygon, -tolerance, quad_segs=QUAD_SEGS)
+    simplified = shapely.simplify(inner, tolerance / 2.0, preserve_topology=True)
+    return (simplified, 2.0 * tolerance) if _lies_inside(simplified, polygon) else (polygon, 0.0)
 
 
-def _simplified_convex(polygon: Polygon, tolerance: float) -> Polygon:
-    """Douglas-Peucker on the ring as two open chains between its westmost and eastmost
-    vertices, both kept: GEOS simplifies a closed ring and then drops its start vertex too
-    when that lies within ``tolerance`` of its new neighbours' chord, which moves the
-    vertices dropped before it up to twice as far (0.025 m at 0.023 m on a 2,674-fix
-    track)."""
+def _lies_inside(simplified: BaseGeometry, polygon: BaseGeometry) -> bool:
+    return not simplified.is_empty and simplified.is_valid and polygon.covers(simplified)
+
+
+def simplified_ring(polygon: Polygon, tolerance: float) -> Polygon:
+    """``polygon``'s shell simplified on its own vertices within ``tolerance`` (m), either
+    side of it (unchecked: it may cross itself): Douglas-Peucker on the ring as two open
+    chains between its westmost and eastmost vertices, both kept. GEOS simplifies a closed
+    ring and then drops its start vertex too when that lies within ``tolerance`` of its new
+    neighbours' chord, which moves the vertices dropped before it up to twice as far
+    (0.025 m at 0.023 m on a 2,674-fix track)."""
     ring = shapely.get_coordinates(polygon.exterior)[:-1]
     west, east = sorted((int(np.argmin(ring[:, 0])), int(np.argmax(ring[:, 0]))))
     if west == east:
@@ -319,7 +323,8 @@ def _simplified_convex(polygon: Polygon, tolerance: float) -> Polygon:
         shapely.get_coordinates(shapely.simplify(LineString(chain), tolerance, preserve_topology=False))[:-1]
         for chain in chains
     ]
-    return Polygon(np.concatenate(kept))
+    vertices = np.concatenate(kept)
+    return Polygon(vertices) if len(vertices) >= 3 else polygon
 
 
 def simplify_outside(polygon: BaseGeometry, tolerance: float) -> BaseGeometry:
