@@ -2,16 +2,21 @@
 
 import json
 import math
+import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pymavlink import mavwp
 
 import sprayplan
 from sprayplan.experiments.demo import SPRINKLER, court_field
 from sprayplan.io.export import export
 from sprayplan.vehicle.autopilot import AutopilotModel, mission_path
+from sprayplan.vehicle.geofence import FENCE_ITEMS_MAX, FENCE_TOLERANCE_SHARE, geofence
 from sprayplan.vehicle.mavlink import mavlink
 from sprayplan.vehicle.mission import MissionOptions, build_mission, compass_heading, mission_holds
 
@@ -258,3 +263,83 @@ def test_corner_finishing_altitudes_reach_the_mission(tmp_path):
         round(i.z, 6) for i in items if i.command == NAV and i.frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
     }
     assert altitudes == {2.0, 6.0}
+
+
+def _round_field(vertices: int, hole_vertices: int, seed: int) -> sprayplan.Field:
+    """A wavy round field (m) drawn with ``vertices`` points, with a round hole of
+    ``hole_vertices`` (none when 0), as GIS software draws curves."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
+    radius = 40.0 * (1.0 + 0.15 * np.sin(3 * t + rng.uniform(0, 6.3)))
+    shell = np.column_stack([radius * np.cos(t), radius * np.sin(t)])
+    holes = []
+    if hole_vertices:
+        s = np.linspace(0.0, 2.0 * np.pi, hole_vertices, endpoint=False)
+        holes = [
+            np.column_stack([rng.uniform(-5, 5) + 6.0 * np.cos(s), rng.uniform(-5, 5) + 6.0 * np.sin(s)])
+        ]
+    return sprayplan.Field.from_local(
+        shapely.Polygon(shell, holes), court_field().origin, f"round field of {vertices} vertices"
+    )
+
+
+@settings(deadline=None, max_examples=12)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(90, 600),
+    st.sampled_from([("ardupilot", 0), ("ardupilot", 24), ("ardupilot", 256), ("px4", 0)]),
+)
+def test_the_fence_fits_the_autopilot_inside_the_field_and_round_its_obstacles(seed, vertices, fence_of):
+    """ArduPilot refuses a fence of more items than its storage holds (SITL refused the 257 of
+    a circle drawn with 256 vertices): the fence written holds at most FENCE_ITEMS_MAX, its
+    inclusion inside the field and its exclusions round the holes, within the distance it
+    states, a small share of the footprint, so the path keeps its distance from every edge
+    (PX4's 64 items hold no such hole besides: that is refused, as the next tests show)."""
+    firmware, hole = fence_of
+    field = _round_field(vertices, hole, seed)
+    plan = sprayplan.plan(field, radius=2.5)
+    fence = geofence(plan, firmware)
+    assert fence.items <= FENCE_ITEMS_MAX[firmware]
+    assert fence.within <= FENCE_TOLERANCE_SHARE * 2.5
+    inclusion = shapely.Polygon(field.to_local(fence.inclusion))
+    exclusions = [shapely.Polygon(field.to_local(ring)) for ring in fence.exclusions]
+    shell = shapely.Polygon(field.polygon.exterior)
+    slack = 1e-6  # m: the round trip through degrees
+    assert shell.buffer(slack).covers(inclusion)
+    assert inclusion.buffer(slack).covers(shell.buffer(-fence.within - slack))
+    for ring, exclusion in zip(field.polygon.interiors, exclusions, strict=True):
+        hole_polygon = shapely.Polygon(ring)
+        assert exclusion.buffer(slack).covers(hole_polygon)
+        assert hole_polygon.buffer(fence.within + slack).covers(exclusion)
+    path = shapely.LineString(plan.waypoints)
+    keep = 2.5 - fence.within - slack
+    assert inclusion.buffer(-keep).covers(path)
+    assert all(exclusion.distance(path) >= keep for exclusion in exclusions)
+    if fence.within == 0:  # fits as drawn: the field's own vertices
+        assert len(fence.inclusion) == len(field.polygon.exterior.coords) - 1
+
+
+def test_a_fitted_fence_reads_back_in_pymavlink_and_the_cli_says_so(tmp_path, capsys):
+    from sprayplan.cli import main
+
+    field = _round_field(400, 0, seed=1)
+    path = tmp_path / "round.geojson"
+    export(sprayplan.plan(field, radius=2.5), path)
+    assert main(["plan", str(path), "--radius", "2.5", "--mission", str(tmp_path / "m.fence")]) == 0
+    assert re.search(r"note: the fence's 3\d\d vertices were simplified to \d\d \(", capsys.readouterr().out)
+    fence = mavwp.MissionItemProtocol_Fence()
+    fence.load(str(tmp_path / "m.fence"))
+    assert 0 < fence.count() <= FENCE_ITEMS_MAX["ardupilot"]
+    vertices = [fence.item(i) for i in range(1, fence.count())]
+    assert all(v.param1 == len(vertices) for v in vertices)
+
+
+def test_a_fence_that_cannot_fit_is_refused_with_what_to_do(tmp_path):
+    stars = [shapely.Point(x, y).buffer(1.0, quad_segs=4) for x in range(-30, 31, 10) for y in (-10, 10)]
+    field = sprayplan.Field.from_local(
+        shapely.box(-40, -20, 40, 20).difference(shapely.union_all(stars)), court_field().origin
+    )
+    plan = sprayplan.plan(field, radius=2.5)
+    with pytest.raises(sprayplan.InputError, match="fence needs .* split the field"):
+        export(plan, tmp_path / "m.plan")
+    assert not (tmp_path / "m.plan").exists()

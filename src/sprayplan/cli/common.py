@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -272,3 +273,28 @@ def autopilot_report(result, options, spray_speed_min: float, report=None) -> st
         f"{advised.coverage_reachable:.4f}), WP_YAW_BEHAVIOR = 0 when the heading is held",
     ]
     return "\n".join(lines)
+
+
+FIRMWARE_NAMES = {"ardupilot": "ArduPilot", "px4": "PX4"}
+
+
+def fence_firmware(path: object, firmware: str) -> str | None:
+    """The firmware whose fence the written file ``path`` holds (a ``.plan`` the mission's,
+    ``.fen`` and ``.fence`` ArduPilot's), or None when it holds none."""
+    suffix = Path(str(path)).suffix.lower()
+    return firmware if suffix == ".plan" else "ardupilot" if suffix in (".fen", ".fence") else None
+
+
+def fence_note(result, firmware: str) -> str | None:
+    """What was done to fit the plan's fence into ``firmware``'s fence storage, if anything."""
+    from ..vehicle.geofence import FENCE_ITEMS_MAX, geofence
+
+    fence = geofence(result, firmware)
+    if fence.within == 0:
+        return None
+    sides = "the field's edge inside it" + (", each obstacle's round it" if fence.exclusions else "")
+    return (
+        f"the fence's {fence.vertices} vertices were simplified to {fence.items - 1} ({sides}, within "
+        f"{fence.within:.2g} m), as {FIRMWARE_NAMES[firmware]} stores at most "
+        f"{FENCE_ITEMS_MAX[firmware]} fence items"
+    )

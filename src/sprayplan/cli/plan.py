@@ -15,6 +15,8 @@ from .common import (
     add_mission_options,
     autopilot_report,
     describe_footprint,
+    fence_firmware,
+    fence_note,
     footprint_keywords,
     format_dose,
     format_figures,
@@ -278,6 +280,10 @@ def run(args: argparse.Namespace) -> int:
         print(describe_footprint(result))
     for note in result.notes:
         print(f"note: {note}")
+    for firmware in sorted({fence_firmware(path, options.firmware) for path in written} - {None}):
+        note = fence_note(result, firmware)
+        if note:
+            print(f"note: {note}")
     print(format_figures(figures, None if report is None else report.figures.flight_time_s))
     if figures.dose is not None:
         print(format_dose(figures.dose, judged.dose_figures))

@@ -15,13 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from ..core.plan import Plan
-from ..vehicle.mission import fence_items, fence_polygons
+from ..vehicle.geofence import geofence
+from ..vehicle.mission import fence_items
 from .atomic import write_text
 from .waypoints import write_items
 
 
 def write_fen(plan: Plan, path: str | Path) -> Path:
-    inclusion, _ = fence_polygons(plan)
+    inclusion = geofence(plan, "ardupilot").inclusion
     home = plan.field.to_geodetic(plan.start)[0]
     rows = np.vstack([home, inclusion, inclusion[:1]])
     return write_text(path, "".join(f"{lat:.8f} {lon:.8f}\n" for lat, lon in rows))

@@ -19,8 +19,9 @@ import numpy as np
 
 from ..core.plan import Plan
 from ..errors import InputError
+from ..vehicle.geofence import geofence
 from ..vehicle.mavlink import mavlink
-from ..vehicle.mission import Mission, fence_polygons
+from ..vehicle.mission import Mission
 from .atomic import write_text
 from .shape import FieldShape, checked_latlon, number_pair, short
 
@@ -50,7 +51,8 @@ def plan_document(plan: Plan, mission: Mission) -> dict:
                 {"AMSLAltAboveTerrain": None, "Altitude": item.z, "AltitudeMode": ALTITUDE_MODE_RELATIVE}
             )
         items.append(entry)
-    inclusion, exclusions = fence_polygons(plan)
+    fence = geofence(plan, mission.firmware)
+    inclusion, exclusions = fence.inclusion, fence.exclusions
     polygons = [{"version": 1, "inclusion": True, "polygon": inclusion.tolist()}]
     polygons += [{"version": 1, "inclusion": False, "polygon": ring.tolist()} for ring in exclusions]
     home = list(mission.home)

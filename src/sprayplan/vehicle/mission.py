@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import shapely
 
 from ..core.plan import Plan
 from ..errors import InputError
 from .autopilot import corner_stops, mission_path
+from .geofence import geofence
 from .holds import HeldFlight, holds_and_flight
 from .mavlink import mavlink
 
@@ -233,22 +233,12 @@ def _needed_holds(plan: Plan, hold: float) -> tuple[np.ndarray, HeldFlight | Non
     return holds_and_flight(plan, hold)
 
 
-def fence_polygons(plan: Plan) -> tuple[np.ndarray, list[np.ndarray]]:
-    """The field as the inclusion polygon and its holes as exclusion polygons, each
-    ``(n, 2)`` ``(lat, lon)`` degrees, open rings. Where holes cut the field apart, the
-    part the mission flies in (ArduPilot keeps a vehicle inside every inclusion polygon)."""
-    parts = plan.field.parts
-    inside = [int(np.count_nonzero(shapely.covers(part, shapely.points(plan.waypoints)))) for part in parts]
-    polygon = parts[int(np.argmax(inside))]
-    inclusion = plan.field.to_geodetic(np.asarray(polygon.exterior.coords)[:-1])
-    exclusions = [plan.field.to_geodetic(np.asarray(h.coords)[:-1]) for h in polygon.interiors]
-    return inclusion, exclusions
-
-
 def fence_items(plan: Plan, home_altitude: float = 0.0) -> list[MissionItem]:
-    """The geofence as mission-protocol fence items: return point, inclusion vertices,
-    exclusion vertices (``param1`` is each polygon's vertex count)."""
-    inclusion, exclusions = fence_polygons(plan)
+    """ArduPilot's geofence (:func:`~sprayplan.vehicle.geofence.geofence`) as
+    mission-protocol fence items: return point, inclusion vertices, exclusion vertices
+    (``param1`` is each polygon's vertex count)."""
+    fence = geofence(plan, "ardupilot")
+    inclusion, exclusions = fence.inclusion, fence.exclusions
     lat, lon = plan.field.to_geodetic(plan.start)[0]
     items = [
         MissionItem(
