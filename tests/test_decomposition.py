@@ -187,6 +187,35 @@ def test_points_on_the_coarse_ring_far_from_the_origin_reach_every_point(seed):
     assert np.all(rough[np.isfinite(fine)] <= fine[np.isfinite(fine)] + 0.3)
 
 
+@settings(deadline=None, max_examples=15)
+@given(st.integers(0, 2**32 - 1))
+def test_paths_found_together_are_those_found_one_at_a_time(seed):
+    """Batched queries (every pair's straight leg, way through the nodes and steps onto the
+    coarse ring found together) give each pair the path a fresh query gives it, and None
+    between the pieces of a region cut in two."""
+    rng = np.random.default_rng(seed)
+    field = shapely.make_valid(star_with_holes(rng, vertices=10, radius=25.0))
+    region = erode(max(getattr(field, "geoms", [field]), key=lambda p: p.area), 2.5)
+    region = max(getattr(region, "geoms", [region]), key=lambda p: p.area)
+    assume(region.area > 50.0)
+    far = shapely.affinity.translate(box(0, 0, 5, 5), region.bounds[2] + 10.0, 0.0)
+    rings = [region.exterior, *region.interiors]
+    on = [np.asarray(r.interpolate(rng.uniform(), normalized=True).coords[0]) for r in rings]
+    points = np.vstack([_points_inside(region, rng, 4), on, [far.centroid.coords[0]]])
+    i, j = (np.array(k) for k in zip(*itertools.permutations(range(len(points)), 2), strict=True))
+    together = ShortestPaths(shapely.union_all([region, far]), 0.05).paths(points[i], points[j])
+    alone = ShortestPaths(shapely.union_all([region, far]), 0.05)
+    for a, b, found in zip(points[i], points[j], together, strict=True):
+        try:
+            expected = alone.path(a, b)
+        except ValueError:
+            expected = None
+        assert (found is None) == (expected is None)
+        if found is not None:
+            assert np.array_equal(found, expected)
+    assert sum(found is None for found in together) == 2 * (len(points) - 1)  # to and from the far piece
+
+
 def test_separate_pieces_have_no_path():
     region = shapely.union_all([box(0, 0, 5, 5), box(10, 0, 15, 5)])
     with pytest.raises(ValueError, match="no path"):

@@ -257,6 +257,23 @@ class ShortestPaths:
         first_node = starts[np.take_along_axis(first, last, axis=1)]
         return total, first_node, ends[last]
 
+    def _through_node_pairs(self, sources: np.ndarray, targets: np.ndarray):
+        """:meth:`_through_nodes` from each source to its own target only: ``(n,)`` each."""
+        count = len(sources)
+        if len(self.nodes) == 0:
+            return np.full(count, np.inf), np.full(count, -1), np.full(count, -1)
+        seen_from, seen_to = self._seen(sources), self._seen(targets)
+        starts = np.flatnonzero(np.isfinite(seen_from).any(axis=0))
+        ends = np.flatnonzero(np.isfinite(seen_to).any(axis=0))
+        if not len(starts) or not len(ends):
+            return np.full(count, np.inf), np.full(count, -1), np.full(count, -1)
+        between, _ = self._graph()
+        to_end, first = _min_plus(seen_from[:, starts], between[np.ix_(starts, ends)])
+        via = seen_to[:, ends] + to_end
+        last = np.argmin(via, axis=1)
+        rows = np.arange(count)
+        return via[rows, last], starts[first[rows, last]], ends[last]
+
     def pairwise(self, points: np.ndarray) -> np.ndarray:
         """Shortest-path distances (m) between every two of ``points`` (inf where
         disconnected); a straight leg is tested only once per pair, and only where it would
@@ -285,29 +302,67 @@ class ShortestPaths:
         """The shortest path from ``a`` to ``b`` inside the region, ``(k, 2)`` with both ends
         (read-only: kept for the next query between the same points, either way); raises
         ``ValueError`` when none exists (different pieces of the region)."""
-        a, b = np.asarray(a, float), np.asarray(b, float)
-        key = (a.tobytes(), b.tobytes())
-        known = self._paths.get(key)
-        if known is None:
-            back = self._paths.get(key[::-1])
-            known = self._find(a, b) if back is None else back[::-1]
-            known.setflags(write=False)
-            self._paths[key] = known
-        return known
-
-    def _find(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        if self.sees(a, b)[0]:
-            return np.array([a, b])
-        total, first, last = self._through_nodes(a[None], b[None])
-        (qa, qb), stepping = self._stepping(np.stack([a, b]))
-        if self._stepped(a, b, qa, qb, stepping.any()) < total[0, 0] and self.sees(qa, qb)[0]:
-            legs = [a] + [q for q, end in ((qa, a), (qb, b)) if not np.array_equal(q, end)] + [b]
-            return np.array(legs)
-        if not np.isfinite(total[0, 0]):
+        (found,) = self.paths(np.atleast_2d(a), np.atleast_2d(b))
+        if found is None:
             raise ValueError("no path inside the region joins these points")
-        _, predecessors = self._graph()
-        i, j = int(first[0, 0]), int(last[0, 0])
-        via = [j]
-        while via[-1] != i:
-            via.append(int(predecessors[i, via[-1]]))
-        return np.vstack([a, self._step(a, i), self.nodes[via[::-1]], self._step(b, j), b])
+        return found
+
+    def paths(self, a: np.ndarray, b: np.ndarray) -> list[np.ndarray | None]:
+        """:meth:`path` from each ``a[i]`` to ``b[i]`` (``(n, 2)`` each), None where no path
+        joins them; the straight legs and the ways through the nodes of all pairs not kept
+        yet are found together."""
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        keys = [(p.tobytes(), q.tobytes()) for p, q in zip(a, b, strict=True)]
+        found: list[np.ndarray | None] = []
+        missing = []
+        for k, key in enumerate(keys):
+            known = self._paths.get(key)
+            if known is None:
+                back = self._paths.get(key[::-1])
+                if back is None:
+                    missing.append(k)
+                else:
+                    known = back[::-1]
+                    self._paths[key] = known
+            found.append(known)
+        if not missing:
+            return found
+        missing = np.array(missing)
+        seen = self.sees(a[missing], b[missing])
+        hidden = missing[~seen]
+        for k in missing[seen]:
+            found[k] = np.array([a[k], b[k]])
+        if len(hidden):
+            for k, path in zip(hidden, self._hidden_paths(a[hidden], b[hidden]), strict=True):
+                found[k] = path
+        for k in missing:
+            if found[k] is not None:
+                found[k].setflags(write=False)
+                self._paths[keys[k]] = found[k]
+        return found
+
+    def _hidden_paths(self, a: np.ndarray, b: np.ndarray) -> list[np.ndarray | None]:
+        """The shortest paths from each ``a[i]`` to ``b[i]``, which do not see each other:
+        through the nodes, or over the ends' steps onto the coarse ring where shorter."""
+        total, first, last = self._through_node_pairs(a, b)
+        (qa, step_a), (qb, step_b) = self._stepping(a), self._stepping(b)
+        stepped = self._stepped(a, b, qa, qb, step_a | step_b)
+        over_steps = stepped < total
+        over_steps[over_steps] = self.sees(qa[over_steps], qb[over_steps])
+        found: list[np.ndarray | None] = []
+        for k in range(len(a)):
+            if over_steps[k]:
+                ends = [(qa[k], a[k]), (qb[k], b[k])]
+                found.append(np.array([a[k], *[q for q, end in ends if not np.array_equal(q, end)], b[k]]))
+            elif not np.isfinite(total[k]):
+                found.append(None)
+            else:
+                _, predecessors = self._graph()
+                i, j = int(first[k]), int(last[k])
+                via = [j]
+                while via[-1] != i:
+                    via.append(int(predecessors[i, via[-1]]))
+                found.append(
+                    np.vstack([a[k], self._step(a[k], i), self.nodes[via[::-1]], self._step(b[k], j), b[k]])
+                )
+        return found

@@ -296,12 +296,20 @@ class Links:
         self.free = ShortestPaths(reg.free, tolerance)
         self.spray = self.free if reg.spray.equals(reg.free) else ShortestPaths(reg.spray, tolerance)
 
-    def join(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Path from ``a`` to ``b`` inside ``S`` (through ``F`` where ``S`` does not join them)."""
-        try:
-            return self.spray.path(a, b)
-        except ValueError:
-            return self.free.path(a, b)
+    def joins(self, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
+        """Paths from each ``a[i]`` to ``b[i]`` inside ``S`` (through ``F`` where ``S`` does
+        not join them)."""
+        found = self.spray.paths(a, b)
+        pairs = zip(a, b, found, strict=True)
+        return [self.free.path(p, q) if path is None else path for p, q, path in pairs]
+
+    def transits(self, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
+        """Dry paths inside ``F`` from each ``a[i]`` to ``b[i]``; ``ValueError`` where none
+        exists."""
+        found = self.free.paths(a, b)
+        if any(path is None for path in found):
+            raise ValueError("no path inside the free region joins these points")
+        return found
 
 
 def ring_task(ring: Ring, near: np.ndarray) -> Task:
@@ -331,12 +339,9 @@ def cell_task(cell: Cell, links: Links) -> Task:
     sides = np.stack([cell.lo, cell.hi])  # (2, L, 2)
     joins: dict[tuple[int, int], np.ndarray] = {}
     if count > 1:
-        a = sides[:, :-1].reshape(-1, 2)
-        b = sides[:, 1:].reshape(-1, 2)
-        direct = links.spray.sees(a, b)
-        for flat, (p, q, seen) in enumerate(zip(a, b, direct, strict=True)):
-            side, k = divmod(flat, count - 1)
-            joins[(side, k)] = np.empty((0, 2)) if seen else links.join(p, q)[1:-1]
+        found = links.joins(sides[:, :-1].reshape(-1, 2), sides[:, 1:].reshape(-1, 2))
+        for flat, path in enumerate(found):
+            joins[divmod(flat, count - 1)] = path[1:-1]
     entries, exits, legs = [], [], []
     for reverse in (False, True):
         for first_forward in (True, False):
@@ -390,15 +395,24 @@ def _route(
         for task, rows in zip(tasks, index, strict=True)
     ]
     order, _ = order_tasks(variants, np.where(np.isfinite(distance), distance, 1e12), 0, 1)
+    stops = [(tasks[t].entries[v], tasks[t].exits[v], tasks[t].legs[v]) for t, v in order]
+    return _flown(links, start, end, stops)
+
+
+def _flown(
+    links: Links, start: np.ndarray, end: np.ndarray, stops: list[tuple[np.ndarray, np.ndarray, list[Leg]]]
+) -> tuple[np.ndarray, np.ndarray]:
+    """From ``start`` to each stop's entry, its legs to its exit, and on to ``end``: the
+    dry transits between them inside ``F``, found together."""
+    entries = np.array([entry for entry, _, _ in stops] + [end])
+    exits = np.array([start] + [exit_ for _, exit_, _ in stops])
+    transits = links.transits(exits, entries)
     path = PathBuilder(start)
-    here = start
-    for task_index, variant in order:
-        task = tasks[task_index]
-        path.extend(links.free.path(here, task.entries[variant])[1:], spray=False)
-        for leg in task.legs[variant]:
+    for transit, (_, _, legs) in zip(transits, stops, strict=False):
+        path.extend(transit[1:], spray=False)
+        for leg in legs:
             path.extend(leg.points, spray=leg.spray)
-        here = task.exits[variant]
-    path.extend(links.free.path(here, end)[1:], spray=False)
+    path.extend(transits[-1][1:], spray=False)
     return path.build()
 
 
@@ -509,23 +523,14 @@ def pieces_routes(reg: Regions, links: Links, start, end, angles: list[float] | 
             reg, np.vstack([start, end]), [np.array(piece) for line in lines for piece in line]
         )
         for reverse in (False, True):
-            path = PathBuilder(start)
-            here = start
-            ordered = lines[::-1] if reverse else lines
-            for ring in _nearest_first(rings, here):
-                path.extend(links.free.path(here, ring.entries[0])[1:], spray=False)
-                path.extend(ring.legs[0][0].points, spray=True)
-                here = ring.exits[0]
+            stops = [(ring.entries[0], ring.exits[0], ring.legs[0]) for ring in _nearest_first(rings, start)]
             forward = True
-            for line in ordered:
+            for line in lines[::-1] if reverse else lines:
                 for a, b in line if forward else [(b, a) for a, b in line[::-1]]:
-                    path.extend(links.free.path(here, a)[1:], spray=False)
-                    path.extend(b, spray=True)
-                    here = b
+                    stops.append((a, b, [Leg(b[None], True)]))
                 forward = not forward
-            path.extend(links.free.path(here, end)[1:], spray=False)
             yield (
-                *path.build(),
+                *_flown(links, start, end, stops),
                 {
                     "design": "pieces",
                     "direction": angle,
