@@ -16,9 +16,10 @@ from shapely.geometry import LineString, Polygon, box
 
 from sprayplan.experiments.fields import star_with_holes
 from sprayplan.geometry.coverage import robust
-from sprayplan.geometry.decompose import is_monotone, monotone_cells
+from sprayplan.geometry.decompose import is_monotone, monotone_cells, monotone_directions
 from sprayplan.geometry.paths import ShortestPaths
 from sprayplan.geometry.region import erode
+from sprayplan.geometry.ring import Ring
 from sprayplan.geometry.sweep import SweepFrame
 from sprayplan.geometry.tour import (
     EXACT_TASKS,
@@ -30,6 +31,7 @@ from sprayplan.geometry.tour import (
     order_tasks,
     stretch_move_costs,
 )
+from sprayplan.planners.cells import strip_segments
 
 COMB = Polygon(
     [(0, 0), (50, 0), (50, 30), (45, 30), (45, 10), (35, 10), (35, 30), (25, 30), (25, 10)]
@@ -79,20 +81,56 @@ def test_cells_tile_the_region_and_are_monotone(seed, angle):
         assert _crossings(cell, angle) == 1
 
 
-@given(st.integers(0, 2**32 - 1), st.floats(0.0, math.pi))
-def test_monotone_test_agrees_with_line_crossings(seed, angle):
+@given(st.integers(0, 2**32 - 1), st.lists(st.floats(0.0, math.pi), min_size=1, max_size=6))
+def test_monotone_test_agrees_with_line_crossings(seed, directions):
     rng = np.random.default_rng(seed)
     angles = np.sort(rng.uniform(0, 2 * math.pi, int(rng.integers(4, 10))))
     radii = rng.uniform(3, 10, len(angles))
     polygon = Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
     if not polygon.is_valid:
         return
-    # sampled lines can only miss a second crossing: a monotone verdict must survive a coarse
-    # sample, a non-monotone one must be confirmed by a fine one
-    if is_monotone(polygon, angle):
-        assert _crossings(polygon, angle, 400) == 1
-    else:
-        assert _crossings(polygon, angle, 20000) >= 2
+    # all directions are judged in one pass; sampled lines can only miss a second crossing:
+    # a monotone verdict must survive a coarse sample, a non-monotone one be confirmed by a
+    # fine one
+    for angle, monotone in zip(directions, monotone_directions(polygon, directions), strict=True):
+        if monotone:
+            assert _crossings(polygon, angle, 400) == 1
+        else:
+            assert _crossings(polygon, angle, 20000) >= 2
+
+
+def _farthest(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Largest distance (m) from ``points`` to the segment ``ab`` (a point where ``a == b``)."""
+    segment = LineString([a, b]) if not np.array_equal(a, b) else shapely.Point(a)
+    return float(shapely.distance(shapely.points(points), segment).max())
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, math.pi), st.floats(0.0, math.pi))
+def test_strip_segments_are_the_shortest_that_cover_their_strips(seed, cut, angle):
+    """Each segment's swept disc reaches every vertex of the cell clipped to its strip (so
+    the whole clipped cell, the swept disc being convex), and moving either end 1 cm inwards
+    leaves one out of reach, unless one point of the line alone reaches them all; the
+    segments are at most ``2r`` apart."""
+    radius = 2.5
+    region = shapely.make_valid(star_with_holes(np.random.default_rng(seed), vertices=10, radius=25.0))
+    cell = max(monotone_cells(region, cut), key=lambda c: c.area)
+    assume(monotone_directions(cell, [angle])[0])
+    lo, hi = strip_segments(cell, angle, radius, 2.0 * radius)
+    frame = SweepFrame((0.0, 0.0), angle)
+    v = frame.to_frame(lo)[:, 1]
+    assert np.all(np.diff(v) <= 2.0 * radius + 1e-9)
+    cell_v = frame.to_frame(shapely.get_coordinates(cell))[:, 1]
+    half = (cell_v.max() - cell_v.min()) / len(v) / 2.0
+    for a, b, c in zip(lo, hi, v, strict=True):
+        corners = [[-1e3, c - half], [1e3, c - half], [1e3, c + half], [-1e3, c + half]]
+        band = frame.from_frame(np.array(corners))
+        clipped = shapely.get_coordinates(cell.intersection(Polygon(band)))
+        assert _farthest(clipped, a, b) <= radius + 1e-9
+        if _farthest(clipped, (a + b) / 2.0, (a + b) / 2.0) > radius:
+            step = 0.01 * (b - a) / np.hypot(*(b - a))
+            assert _farthest(clipped, a + step, b) > radius
+            assert _farthest(clipped, a, b - step) > radius
 
 
 def test_shortest_path_round_a_square_obstacle():
@@ -297,3 +335,21 @@ def test_every_move_is_costed_as_the_order_it_makes(seed, count, uneven):
         moved = order.copy()
         moved[i_of[m] : j_of[m] + 1] = order[span]
         assert found[m] == pytest.approx(costs.solve(list(moved))[0], rel=1e-12)
+
+
+@given(st.integers(0, 2**32 - 1))
+def test_nearest_ring_points_are_nearest_and_on_the_ring(seed):
+    rng = np.random.default_rng(seed)
+    polygon = shapely.make_valid(star_with_holes(rng, vertices=12, radius=20.0))
+    polygon = max(getattr(polygon, "geoms", [polygon]), key=lambda p: p.area)
+    ring = Ring(np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1])
+    points = rng.uniform(-30, 30, (int(rng.integers(1, 9)), 2))
+    s, feet = ring.nearest_many(points)
+    line = polygon.exterior
+    want = shapely.distance(line, shapely.points(points))
+    assert np.allclose(np.hypot(*(feet - points).T), want, atol=1e-9)
+    assert shapely.distance(line, shapely.points(feet)).max() <= 1e-9
+    assert np.allclose([ring.point_at(x) for x in s], feet, atol=1e-9)
+    for point, x, foot in zip(points, s, feet, strict=True):
+        one = ring.nearest(point)
+        assert one[0] == pytest.approx(x, abs=1e-12) and np.allclose(one[1], foot, atol=1e-12)

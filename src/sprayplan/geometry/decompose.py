@@ -141,33 +141,44 @@ def monotone_cells(region: BaseGeometry, angle: float) -> list[Polygon]:
 
 
 def is_monotone(polygon: BaseGeometry, angle: float) -> bool:
-    """Whether every line of direction ``angle`` crosses ``polygon`` in one interval.
+    """Whether every line of direction ``angle`` crosses ``polygon`` in one interval
+    (:func:`monotone_directions` for one direction)."""
+    return bool(monotone_directions(polygon, [angle])[0])
+
+
+def monotone_directions(polygon: BaseGeometry, angles: list[float]) -> np.ndarray:
+    """For each direction of ``angles`` (rad, from east), whether every line of that
+    direction crosses ``polygon`` in one interval: ``(A,)`` booleans.
 
     True exactly for one polygon without holes whose boundary has no reflex local extreme
     in the offset ``v``: a vertex, or a run of vertices at one offset, with both neighbours
-    on the same side where the interior lies on both sides too. O(n)."""
+    on the same side where the interior lies on both sides too. O(n) per direction, all
+    directions in one pass."""
     parts = polygons_of(polygon)
     if len(parts) != 1 or parts[0].interiors:
-        return False
+        return np.zeros(len(angles), bool)
     ring = np.asarray(shapely.orient_polygons(parts[0]).exterior.coords)[:-1]
-    uv = SweepFrame((0.0, 0.0), angle).to_frame(ring)
+    uv = np.stack([SweepFrame((0.0, 0.0), angle).to_frame(ring) for angle in angles])  # (A, n, 2)
     # overlays leave micrometre wiggles where slabs were joined; they are not real dents
-    tolerance = MONOTONE_TOLERANCE * max(float(np.ptp(uv, axis=0).max()), 1.0)
-    v = uv[:, 1]
-    n = len(v)
-    level = np.abs(np.roll(v, -1) - v) <= tolerance  # edge k -> k+1 runs along a line
-    if level.all():
-        return True
-    # runs of vertices joined by level edges: each ends where a non-level edge leaves it
-    ends = np.flatnonzero(~level)
-    starts = (np.roll(ends, 1) + 1) % n
-    before, after = v[(starts - 1) % n], v[(ends + 1) % n]
-    here = v[starts]
-    dip = (before > here + tolerance) & (after > here + tolerance)  # lowest point of a dip
-    peak = (before < here - tolerance) & (after < here - tolerance)  # top of a peak
+    tolerance = MONOTONE_TOLERANCE * np.maximum(np.ptp(uv, axis=1).max(axis=1), 1.0)
+    v = uv[..., 1]
+    n = v.shape[1]
+    after_vertex = np.roll(np.arange(n), -1)
+    level = np.abs(v[:, after_vertex] - v) <= tolerance[:, None]  # edge k -> k+1 runs along a line
+    # runs of vertices joined by level edges: each ends where a non-level edge leaves it and
+    # starts after the non-level edge before that one (cyclically: the ring read twice)
+    places = np.where(np.tile(~level, 2), np.arange(2 * n), -1)
+    last_leaving = np.maximum.accumulate(places, axis=1)
+    rows, ends = np.nonzero(~level)
+    starts = (last_leaving[rows, ends + n - 1] + 1) % n
+    before, after = v[rows, (starts - 1) % n], v[rows, (ends + 1) % n]
+    here, tol = v[rows, starts], tolerance[rows]
+    dip = (before > here + tol) & (after > here + tol)  # lowest point of a dip
+    peak = (before < here - tol) & (after < here - tol)  # top of a peak
     single = starts == ends
-    a, b = uv[starts] - uv[(starts - 1) % n], uv[(starts + 1) % n] - uv[starts]
+    a = uv[rows, starts] - uv[rows, (starts - 1) % n]
+    b = uv[rows, (starts + 1) % n] - uv[rows, starts]
     reflex = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] < 0
-    du = uv[ends, 0] - uv[starts, 0]
+    du = uv[rows, ends, 0] - uv[rows, starts, 0]
     bad = (dip | peak) & np.where(single, reflex, np.where(dip, du < 0, du > 0))
-    return not bad.any()
+    return np.bincount(rows[bad], minlength=len(angles)) == 0

@@ -128,11 +128,19 @@ class Ring:
 
     def nearest(self, point: np.ndarray) -> tuple[float, np.ndarray]:
         """Arc length and coordinates of the ring point nearest ``point``."""
+        s, feet = self.nearest_many(np.reshape(point, (1, 2)))
+        return float(s[0]), feet[0]
+
+    def nearest_many(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`nearest` for each of ``points`` ``(m, 2)``: arc lengths ``(m,)`` and ring
+        points ``(m, 2)``."""
         a = self.vertices
         d = cyclic_next(a) - a
         denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-        t = (np.einsum("ij,ij->i", np.asarray(point, float) - a, d) / denom).clip(0.0, 1.0)
-        foot = a + t[:, None] * d
-        gap = foot - point
-        edge = int(np.argmin(np.hypot(gap[:, 0], gap[:, 1])))
-        return float(self.cumulative[edge] + t[edge] * self.edge_lengths[edge]), foot[edge]
+        offsets = np.asarray(points, float)[:, None, :] - a  # (m, n, 2)
+        t = (np.einsum("mij,ij->mi", offsets, d) / denom).clip(0.0, 1.0)
+        feet = a + t[..., None] * d
+        gap = feet - np.asarray(points, float)[:, None, :]
+        edge = np.argmin(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
+        rows = np.arange(len(edge))
+        return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], feet[rows, edge]

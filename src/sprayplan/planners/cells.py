@@ -33,6 +33,7 @@ between them.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -44,13 +45,13 @@ from shapely.ops import nearest_points
 
 from ..errors import FootprintTooLargeError, InputError
 from ..geometry.arcs import simplify_arcs
-from ..geometry.decompose import is_monotone, monotone_cells
+from ..geometry.decompose import monotone_cells, monotone_directions
 from ..geometry.footprint import GroundFootprint, apply, apply_points
 from ..geometry.paths import ShortestPaths
 from ..geometry.polyline import PathBuilder, path_length
 from ..geometry.region import OVERLAY_GRID_M, erode, polygons_of
 from ..geometry.ring import Ring
-from ..geometry.sweep import SweepFrame, even_offsets
+from ..geometry.sweep import SweepFrame, even_counts, even_offsets
 from ..geometry.tour import Variant, order_tasks
 from ..vehicle.flight import Vehicle, flight_time
 from .base import PlanRequest, Route
@@ -185,28 +186,28 @@ def _cell(polygon: Polygon, angle: float, radius: float, spacing: float) -> Cell
 
 
 def _best_cell(
-    polygon: Polygon, angles: list[float], radius: float, spacing: float, known: float | None = None
+    polygon: Polygon, angles: list[float], radius: float, spacing: float, monotone: np.ndarray
 ) -> Cell:
     """The cell swept in its best direction: fewest lines, then least line length, among the
-    directions it is monotone in (``known``: one it is known to be monotone in, as a cell of
-    a decomposition in that direction is, whatever its micrometre wiggles)."""
-    xy = shapely.get_coordinates(polygon)
-    counts = [_line_count(xy, a, spacing) for a in angles]
-    for count in sorted(set(counts)):  # the line count needs only the cell's width
-        options = [
-            _cell(polygon, a, radius, spacing)
-            for a, c in zip(angles, counts, strict=True)
-            if c == count and (a == known or is_monotone(polygon, a))
-        ]
-        if options:
-            return min(options, key=lambda c: c.line_length)
-    raise ValueError("the cell is monotone in none of the directions")
+    directions of ``angles`` it is ``monotone`` in (booleans, one per direction: a cell of a
+    decomposition counts as monotone in its direction, whatever its micrometre wiggles)."""
+    if not monotone.any():
+        raise ValueError("the cell is monotone in none of the directions")
+    counts = _line_counts(shapely.get_coordinates(polygon), angles, spacing)
+    fewest = counts[monotone].min()  # the line count needs only the cell's width
+    options = [
+        _cell(polygon, a, radius, spacing)
+        for a, count, ok in zip(angles, counts, monotone, strict=True)
+        if ok and count == fewest
+    ]
+    return min(options, key=lambda c: c.line_length)
 
 
-def _line_count(xy: np.ndarray, angle: float, spacing: float) -> int:
-    """Lines :func:`strip_segments` gives a cell of vertices ``xy`` in direction ``angle``."""
-    v = SweepFrame((0.0, 0.0), angle).to_frame(xy)[:, 1]
-    return len(even_offsets(float(v.min()), float(v.max()), spacing))
+def _line_counts(xy: np.ndarray, angles: list[float], spacing: float) -> np.ndarray:
+    """Lines :func:`strip_segments` gives a cell of vertices ``xy`` in each direction of
+    ``angles``."""
+    v = np.stack([SweepFrame((0.0, 0.0), a).to_frame(xy)[:, 1] for a in angles])
+    return even_counts(v.max(axis=1) - v.min(axis=1), spacing)
 
 
 def _touching(a: Polygon, b: Polygon) -> float:
@@ -225,7 +226,11 @@ def cells_of(
     than the two apart."""
     order = [angle, *[a for a in angles if a != angle]]
     spacing = 2.0 * radius if spacing is None else spacing
-    cells = [_best_cell(p, order, radius, spacing, angle) for p in monotone_cells(inner, angle)]
+    own = np.arange(len(order)) == 0  # a cell is monotone in its decomposition's direction
+    cells = [
+        _best_cell(p, order, radius, spacing, own | monotone_directions(p, order))
+        for p in monotone_cells(inner, angle)
+    ]
     contact = {
         (i, j): _touching(cells[i].polygon, cells[j].polygon)
         for i in range(len(cells))
@@ -240,10 +245,15 @@ def cells_of(
                 union = shapely.union_all([cells[i].polygon, cells[j].polygon])
             except shapely.errors.GEOSException:  # GEOS cannot node them: keep the two apart
                 union = None
-            if not isinstance(union, Polygon) or not any(is_monotone(union, a) for a in order):
+            monotone = (
+                monotone_directions(union, order)
+                if isinstance(union, Polygon)
+                else np.zeros(len(order), bool)
+            )
+            if not monotone.any():
                 contact[(i, j)] = 0.0
                 continue
-            merged = _best_cell(union, order, radius, spacing)
+            merged = _best_cell(union, order, radius, spacing, monotone)
             if merged.lines > cells[i].lines + cells[j].lines:
                 contact[(i, j)] = 0.0
                 continue
@@ -310,24 +320,6 @@ class Links:
         if any(path is None for path in found):
             raise ValueError("no path inside the free region joins these points")
         return found
-
-
-def ring_task(ring: Ring, near: np.ndarray) -> Task:
-    """Once round ``ring``, sprayer on, entered (and left) at the ring points nearest each of
-    ``near``."""
-    chosen: list[tuple[float, np.ndarray]] = []
-    feet = np.empty((0, 2))
-    for point in near:
-        s, foot = ring.nearest(point)
-        if not len(feet) or np.hypot(*(feet - foot).T).min() > RING_ENTRY_SEPARATION_M:
-            chosen.append((s, foot))
-            feet = np.vstack([feet, foot])
-    legs = []
-    for s, foot in chosen:
-        walk = ring.walk(s, None, True)
-        legs.append([Leg(np.vstack([foot, walk, foot]), True)])
-    entries = np.array([f for _, f in chosen])
-    return Task(entries, entries, legs, "ring")
 
 
 def cell_task(cell: Cell, links: Links) -> Task:
@@ -422,27 +414,81 @@ cells), the nearest ones: a route passes from a ring to one of its neighbours, a
 ways to fly each ring keep the order search fast on fields with many obstacles."""
 
 
-def _ring_tasks(reg: Regions, near: np.ndarray, groups: list[np.ndarray]) -> list[Task]:
-    """A task per ring of ``∂S``, entered where it comes closest to each point of ``near``,
-    and to the nearest :data:`RING_NEIGHBOURS` of the other rings and of ``groups`` (the
-    ends of another task), at the ring's point nearest a ring or a group's point nearest
-    the ring."""
-    rings = _rings_of(reg.spray)
-    lines = [LinearRing(r.vertices) for r in rings]
-    tasks = []
-    for k, ring in enumerate(rings):
-        others = [other for j, other in enumerate(lines) if j != k]
-        gaps = [shapely.distance(lines[k], shapely.points(group)) for group in groups]
-        found = [(float(lines[k].distance(other)), j) for j, other in enumerate(others)]
-        found += [(float(g.min()), -1 - j) for j, g in enumerate(gaps)]
-        closest = []
-        for _, j in sorted(found)[:RING_NEIGHBOURS]:
-            if j >= 0:
-                closest.append(np.asarray(nearest_points(lines[k], others[j])[0].coords[0]))
-            else:
-                closest.append(groups[-1 - j][int(np.argmin(gaps[-1 - j]))])
-        tasks.append(ring_task(ring, np.vstack([near, *closest]) if closest else near))
-    return tasks
+class RingTasks:
+    """The rings of ``∂S`` of one piece as tasks, for every candidate route of the piece:
+    what does not depend on the route (the rings, how close each comes to the others, the
+    ring point nearest a given point, the loop round a ring from a given point) is found
+    once and kept."""
+
+    def __init__(self, spray: BaseGeometry) -> None:
+        self.rings = _rings_of(spray)
+        self._lines = [LinearRing(r.vertices) for r in self.rings]
+        self._others = [
+            [line for j, line in enumerate(self._lines) if j != k] for k in range(len(self._lines))
+        ]
+        self._gaps = [
+            [float(self._lines[k].distance(o)) for o in others] for k, others in enumerate(self._others)
+        ]
+        self._toward: dict[tuple[int, int], np.ndarray] = {}
+        self._feet: dict[tuple[int, bytes], tuple[float, np.ndarray]] = {}
+        self._loops: dict[tuple[int, float], np.ndarray] = {}
+
+    def tasks(self, near: np.ndarray, groups: list[np.ndarray]) -> list[Task]:
+        """A task per ring, entered where it comes closest to each point of ``near``, and to
+        the nearest :data:`RING_NEIGHBOURS` of the other rings and of ``groups`` (the ends of
+        another task), at the ring's point nearest a ring or a group's point nearest the
+        ring."""
+        points = np.vstack(groups) if groups else np.empty((0, 2))
+        bounds = np.cumsum([0, *(len(g) for g in groups)])
+        tasks = []
+        for k in range(len(self.rings)):
+            gaps = shapely.distance(self._lines[k], shapely.points(points))
+            found = [(gap, j) for j, gap in enumerate(self._gaps[k])]
+            found += [
+                (float(gaps[lo:hi].min()), -1 - j) for j, (lo, hi) in enumerate(itertools.pairwise(bounds))
+            ]
+            closest = []
+            for _, j in sorted(found)[:RING_NEIGHBOURS]:
+                if j >= 0:
+                    closest.append(self._nearest_to_ring(k, j))
+                else:
+                    lo = bounds[-1 - j]
+                    closest.append(points[lo + int(np.argmin(gaps[lo : bounds[-j]]))])
+            tasks.append(self._task(k, np.vstack([near, *closest]) if closest else near))
+        return tasks
+
+    def _nearest_to_ring(self, k: int, other: int) -> np.ndarray:
+        """The point of ring ``k`` nearest the ``other``-th of the rest."""
+        if (k, other) not in self._toward:
+            point = nearest_points(self._lines[k], self._others[k][other])[0].coords[0]
+            self._toward[(k, other)] = np.asarray(point)
+        return self._toward[(k, other)]
+
+    def _task(self, k: int, near: np.ndarray) -> Task:
+        """Once round ring ``k``, sprayer on, entered (and left) at the ring points nearest
+        each of ``near``."""
+        ring = self.rings[k]
+        keys = [(k, point.tobytes()) for point in near]
+        missing = {key: point for key, point in zip(keys, near, strict=True) if key not in self._feet}
+        if missing:
+            found = ring.nearest_many(np.array(list(missing.values())))
+            self._feet.update({key: (float(s), foot) for key, s, foot in zip(missing, *found, strict=True)})
+        chosen: list[tuple[float, np.ndarray]] = []
+        feet = np.empty((0, 2))
+        for key in keys:
+            s, foot = self._feet[key]
+            if not len(feet) or np.hypot(*(feet - foot).T).min() > RING_ENTRY_SEPARATION_M:
+                chosen.append((s, foot))
+                feet = np.vstack([feet, foot])
+        legs = []
+        for s, foot in chosen:
+            if (k, s) not in self._loops:
+                loop = np.vstack([foot, ring.walk(s, None, True), foot])
+                loop.setflags(write=False)
+                self._loops[(k, s)] = loop
+            legs.append([Leg(self._loops[(k, s)], True)])
+        entries = np.array([f for _, f in chosen])
+        return Task(entries, entries, legs, "ring")
 
 
 SPLIT_PIECE_MIN = 0.01
@@ -488,7 +534,7 @@ def _lines_inside(cell: Cell, inside: BaseGeometry, radius: float) -> list[Cell]
     return [Cell(cell.polygon, cell.angle, lo[keep], hi[keep]), *extra]
 
 
-def cells_routes(reg: Regions, links: Links, start, end, angles: list[float] | None = None):
+def cells_routes(reg: Regions, links: Links, rings: RingTasks, start, end, angles: list[float] | None = None):
     """Ring-and-cells routes of one piece of the free region, one per decomposition
     direction: ``(points, spray, details)`` in the plane."""
     angles = angles or dominant_directions(reg.inner if not reg.inner.is_empty else reg.spray)
@@ -499,7 +545,7 @@ def cells_routes(reg: Regions, links: Links, start, end, angles: list[float] | N
         cells = [piece for c in cells for piece in _lines_inside(c, core, reg.radius)]
         swept = [cell_task(c, links) for c in cells if c.lines]
         groups = [np.vstack([t.entries, t.exits]) for t in swept]
-        tasks = _ring_tasks(reg, np.vstack([start, end]), groups) + swept
+        tasks = rings.tasks(np.vstack([start, end]), groups) + swept
         points, spray = _route(tasks, links, start, end)
         details = {
             "design": "cells",
@@ -512,18 +558,22 @@ def cells_routes(reg: Regions, links: Links, start, end, angles: list[float] | N
         yield points, spray, details
 
 
-def pieces_routes(reg: Regions, links: Links, start, end, angles: list[float] | None = None):
+def pieces_routes(
+    reg: Regions, links: Links, rings: RingTasks, start, end, angles: list[float] | None = None
+):
     """The rings, then one direction's lines over all of ``I`` in sweep order: ``(points,
     spray, details)`` in the plane."""
     angles = angles or dominant_directions(reg.inner if not reg.inner.is_empty else reg.spray)
     inside = shapely.buffer(reg.spray, 1e-7, quad_segs=1)
     for angle in angles:
         lines = _line_pieces(reg, angle, inside) if not reg.inner.is_empty else []
-        rings = _ring_tasks(
-            reg, np.vstack([start, end]), [np.array(piece) for line in lines for piece in line]
+        ring_tasks = rings.tasks(
+            np.vstack([start, end]), [np.array(piece) for line in lines for piece in line]
         )
         for reverse in (False, True):
-            stops = [(ring.entries[0], ring.exits[0], ring.legs[0]) for ring in _nearest_first(rings, start)]
+            stops = [
+                (ring.entries[0], ring.exits[0], ring.legs[0]) for ring in _nearest_first(ring_tasks, start)
+            ]
             forward = True
             for line in lines[::-1] if reverse else lines:
                 for a, b in line if forward else [(b, a) for a, b in line[::-1]]:
@@ -689,8 +739,10 @@ def _best(
     s_in, e_in = _inside_point(piece.free, start), _inside_point(piece.free, end)
     found = []
     designs = list(ROUTES) if design == "best" else [design]
-    links = Links(piece)
-    routes = (route for name in designs for route in ROUTES[name](piece, links, s_in, e_in, plane.angles))
+    links, rings = Links(piece), RingTasks(piece.spray)
+    routes = (
+        route for name in designs for route in ROUTES[name](piece, links, rings, s_in, e_in, plane.angles)
+    )
     spraying = shapely.buffer(piece.spray, ARC_SLACK_M * plane.radius, quad_segs=2)
     flying = shapely.buffer(piece.free, ARC_SLACK_M * plane.radius, quad_segs=2)
     simplified: dict = {}  # the routes fly the same arcs round the piece's rings
