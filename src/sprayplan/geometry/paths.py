@@ -238,38 +238,44 @@ class ShortestPaths:
     def covers(self, point: np.ndarray) -> bool:
         return bool(self._inside.covers(Point(point)))
 
-    def _through_nodes(self, sources: np.ndarray, targets: np.ndarray):
-        """Distances from each source to each target by way of the nodes, with the first
-        and last node of each (-1 where no node path exists)."""
-        empty = np.full((len(sources), len(targets)), -1)
+    def _to_end_nodes(self, sources: np.ndarray, targets: np.ndarray):
+        """The ways from each source through the nodes to each node some target sees:
+        ``(seen_to, to_end, first, starts, ends)`` (the legs from each target to those end
+        nodes, the distances to them, the first node of each way as an index into
+        ``starts``, the start and end nodes), or None where no way through the nodes exists."""
         if len(self.nodes) == 0:
-            return np.full((len(sources), len(targets)), np.inf), empty, empty
+            return None
         seen_from, seen_to = self._seen(sources), self._seen(targets)
         # only the nodes some source (some target) sees can start (end) a way through them
         starts = np.flatnonzero(np.isfinite(seen_from).any(axis=0))
         ends = np.flatnonzero(np.isfinite(seen_to).any(axis=0))
         if not len(starts) or not len(ends):
-            return np.full((len(sources), len(targets)), np.inf), empty, empty
+            return None
         between, _ = self._graph()
         to_end, first = _min_plus(seen_from[:, starts], between[np.ix_(starts, ends)])  # source -> end node
+        return seen_to[:, ends], to_end, first, starts, ends
+
+    def _through_nodes(self, sources: np.ndarray, targets: np.ndarray):
+        """Distances from each source to each target by way of the nodes, with the first
+        and last node of each (-1 where no node path exists)."""
+        found = self._to_end_nodes(sources, targets)
+        if found is None:
+            empty = np.full((len(sources), len(targets)), -1)
+            return np.full((len(sources), len(targets)), np.inf), empty, empty
+        seen_to, to_end, first, starts, ends = found
         # then end node -> target, by target: each sees few end nodes
-        total, last = (m.T for m in _min_plus(seen_to[:, ends], to_end.T))
+        total, last = (m.T for m in _min_plus(seen_to, to_end.T))
         first_node = starts[np.take_along_axis(first, last, axis=1)]
         return total, first_node, ends[last]
 
     def _through_node_pairs(self, sources: np.ndarray, targets: np.ndarray):
         """:meth:`_through_nodes` from each source to its own target only: ``(n,)`` each."""
         count = len(sources)
-        if len(self.nodes) == 0:
+        found = self._to_end_nodes(sources, targets)
+        if found is None:
             return np.full(count, np.inf), np.full(count, -1), np.full(count, -1)
-        seen_from, seen_to = self._seen(sources), self._seen(targets)
-        starts = np.flatnonzero(np.isfinite(seen_from).any(axis=0))
-        ends = np.flatnonzero(np.isfinite(seen_to).any(axis=0))
-        if not len(starts) or not len(ends):
-            return np.full(count, np.inf), np.full(count, -1), np.full(count, -1)
-        between, _ = self._graph()
-        to_end, first = _min_plus(seen_from[:, starts], between[np.ix_(starts, ends)])
-        via = seen_to[:, ends] + to_end
+        seen_to, to_end, first, starts, ends = found
+        via = seen_to + to_end
         last = np.argmin(via, axis=1)
         rows = np.arange(count)
         return via[rows, last], starts[first[rows, last]], ends[last]

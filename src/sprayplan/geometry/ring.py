@@ -137,10 +137,10 @@ class Ring:
         a = self.vertices
         d = cyclic_next(a) - a
         denom = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-        offsets = np.asarray(points, float)[:, None, :] - a  # (m, n, 2)
-        t = (np.einsum("mij,ij->mi", offsets, d) / denom).clip(0.0, 1.0)
+        points = np.asarray(points, float)[:, None, :]  # (m, 1, 2)
+        t = (np.einsum("mij,ij->mi", points - a, d) / denom).clip(0.0, 1.0)
         feet = a + t[..., None] * d
-        gap = feet - np.asarray(points, float)[:, None, :]
+        gap = feet - points
         edge = np.argmin(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
         rows = np.arange(len(edge))
         return self.cumulative[edge] + t[rows, edge] * self.edge_lengths[edge], feet[rows, edge]
