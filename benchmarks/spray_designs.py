@@ -173,6 +173,12 @@ def main() -> None:
             run(cases, radius=r, altitude=h, design=design, spacing=2 * r),
             paper,
         )
+    for design in ("contour", "best"):
+        summary(
+            f"spray, design={design}, objective=length, at 2r",
+            run(cases, radius=r, altitude=h, design=design, spacing=2 * r, objective="length"),
+            paper,
+        )
     summary("spray, completion=dry-walk", run(cases, radius=r, altitude=h, completion="dry-walk"), paper)
     for method in ("torres", "choset"):
         summary(method, run(cases, radius=r, altitude=h, method=method), paper)

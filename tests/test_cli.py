@@ -1,6 +1,7 @@
 """The command line: outputs, figures and one-line errors with exit code 2."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -329,6 +330,23 @@ def test_bad_pattern_files_are_refused_in_one_line(tmp_path, capsys, rows, extra
     action = "swath" if extra else "fit"
     code, _, err = run(capsys, "pattern", action, path, *extra)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_plan_takes_an_objective_for_spray_and_pieces_only(court, capsys):
+    lengths = {}
+    for objective in ("time", "length"):
+        code, text, err = run(
+            capsys, "plan", court, "--radius", "2", "--design", "contour", "--objective", objective
+        )
+        assert code == 0, err
+        assert "reachable coverage              1.0000" in text
+        lengths[objective] = float(re.search(r"path length\s+([0-9.]+)", text).group(1))
+    assert lengths["length"] <= lengths["time"]
+    code, _, err = run(capsys, "plan", court, "--radius", "2", "--objective", "length", "--method", "paper")
+    assert code == 2 and "--objective belongs to methods 'spray' and 'pieces'" in err
+    with pytest.raises(SystemExit) as refused:  # argparse refuses it before the planner runs
+        run(capsys, "plan", court, "--radius", "2", "--objective", "fuel")
+    assert refused.value.code == 2 and "invalid choice: 'fuel'" in capsys.readouterr().err
 
 
 def test_plan_takes_a_design_for_spray_only(court, capsys):

@@ -180,6 +180,20 @@ def test_fields_with_holes_at_any_spacing_are_covered_inside_the_free_region(pol
         assert free.buffer(EXCURSION_LIMIT_M).covers(LineString(mission.waypoints))
 
 
+@settings(deadline=None, max_examples=10)
+@given(fields_with_holes(), st.floats(1.0, 3.0))
+def test_the_shortest_objective_on_fields_with_holes_is_never_longer(polygon, radius):
+    fastest = sprayplan.plan(polygon, radius=radius)
+    shortest = sprayplan.plan(polygon, radius=radius, objective="length")
+    figures = _judge(shortest)
+    assert figures.coverage_reachable >= 0.995, (polygon.wkt, radius)
+    free = erode(Field.from_local(polygon).polygon, radius)
+    for mission in shortest.missions:
+        assert free.buffer(EXCURSION_LIMIT_M).covers(LineString(mission.waypoints))
+    length = sum(evaluate(plan).path_length_m for plan in (shortest, *shortest.pieces))
+    assert length <= sum(evaluate(plan).path_length_m for plan in (fastest, *fastest.pieces)) * (1 + 1e-9)
+
+
 @settings(deadline=None, max_examples=30)
 @given(fields_with_holes(), st.floats(-0.3, 0.3))
 def test_random_fields_with_holes_and_a_no_spray_strip_are_planned(polygon, where):

@@ -310,6 +310,53 @@ def test_ring_designs_stay_inside_cover_and_are_never_longer_than_paper(design, 
         assert figures.path_length_m <= paper.path_length_m * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("design", ["contour", "best"])
+@settings(max_examples=20)
+@given(case=fields_and_radii(max_lines=30))
+def test_the_shortest_objective_stays_inside_covers_and_is_never_longer(design, case):
+    polygon, radius = case
+    fastest = sprayplan.plan(polygon, radius=radius, design=design, spacing=2.0 * radius)
+    shortest = sprayplan.plan(polygon, radius=radius, design=design, spacing=2.0 * radius, objective="length")
+    assert excursion(shortest.waypoints, erode(polygon, radius)) <= 1e-6, (polygon.wkt, radius, design)
+    figures = evaluate(shortest)
+    assert figures.coverage_reachable >= 0.999, (polygon.wkt, radius, design)
+    assert figures.path_length_m <= evaluate(fastest).path_length_m * (1 + 1e-9), (polygon.wkt, radius)
+
+
+def test_a_split_frontier_steps_in_square_on():
+    from sprayplan.planners.contours import inner_rings
+
+    radius = 2.5
+    triangle = Polygon([(0, 0), (30, 0), (15, 15 * math.sqrt(3))])
+    plan = sprayplan.plan(triangle, radius=radius, spacing=5.0, design="contour", objective="length")
+    assert plan.details["split_frontier"] and plan.details["lines"] == 0
+    m1 = np.asarray(erode(triangle, radius).exterior.coords)[:-1][::-1]  # counter-clockwise
+    rings = inner_rings(m1, radius, 5.0)
+    depth = len(rings) * radius * (1.0 + math.sin(math.pi / 6))  # each step from a 60 deg corner
+    perimeters = [Polygon(ring).exterior.length for ring in [m1, *rings]]
+    # the frontier and each ring once round, and the steps in and the way out straight across
+    # the rings' edges: twice the innermost ring's depth, where a step along the bisector
+    # would be twice as long (1 / sin 30 deg)
+    assert evaluate(plan).path_length_m == pytest.approx(sum(perimeters) + 2.0 * depth, rel=1e-9)
+    assert evaluate(plan).coverage_reachable >= 0.9999
+    fastest = sprayplan.plan(triangle, radius=radius, spacing=5.0, design="contour")
+    assert evaluate(plan).path_length_m < evaluate(fastest).path_length_m
+
+
+def test_an_unknown_objective_is_refused(rectangle):
+    with pytest.raises(sprayplan.InputError, match="objective must be one of time, length"):
+        sprayplan.plan(rectangle, radius=2.0, objective="fuel")
+
+
+def test_by_length_the_shortest_route_is_flown():
+    from sprayplan.planners.common import pick_route
+
+    candidates = [(60.0, 99.0, "short but slow"), (49.7, 100.0, "long")]
+    assert pick_route(candidates, "length")[2] == "short but slow"
+    mirror = 100.0 * (1 + 1e-15)
+    assert pick_route([(50.0, mirror, "slow"), (49.7, 100.0, "fast")], "length")[2] == "fast"
+
+
 def test_contour_rings_cover_sharp_corners_and_shorten_a_round_field():
     triangle = Polygon([(0, 0), (60, 0), (22, 45)])
     sharp = sprayplan.plan(triangle, radius=2.5, spacing=5.0, design="contour")

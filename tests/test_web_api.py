@@ -458,7 +458,7 @@ def test_every_setting_of_the_page_is_an_option_of_plan(client):
     page = client.get("/").text
     names = set(re.findall(r'<(?:input|select)[^>]*\bname="([^"]+)"', page)) - {"footprint", "file-crs"}
     options = {a.option_strings[0][2:] for a in settings_parser()._actions if a.option_strings}
-    assert {"spacing", "design"} <= names and names <= options
+    assert {"spacing", "design", "objective"} <= names and names <= options
 
 
 def test_the_page_plans_at_the_spacing_and_design_it_is_given(client):
@@ -468,6 +468,15 @@ def test_the_page_plans_at_the_spacing_and_design_it_is_given(client):
     contour = client.post("/api/plan", json=plan_request(fields=(SQUARE,), design="contour"))
     assert contour.status_code == 200, contour.text
     assert contour.json()["figures"]["coverage_reachable"] >= 0.999
+    shortest = client.post(
+        "/api/plan", json=plan_request(fields=(SQUARE,), design="contour", objective="length")
+    )
+    assert shortest.status_code == 200, shortest.text
+    figures = shortest.json()["figures"]
+    assert figures["path_length_m"] <= contour.json()["figures"]["path_length_m"]
+    assert figures["coverage_reachable"] >= 0.999
+    fuel = client.post("/api/plan", json=plan_request(fields=(SQUARE,), objective="fuel"))
+    assert fuel.status_code == 400 and "objective" in fuel.json()["error"]
     wide = client.post("/api/plan", json=plan_request(spacing=9.0))
     assert wide.status_code == 400 and "wider than the footprint" in wide.json()["error"]
     assert wide.json()["where"] == "settings"

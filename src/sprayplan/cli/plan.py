@@ -140,6 +140,12 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
         "other field the fastest (best, default) of cells and pieces",
     )
     p.add_argument(
+        "--objective",
+        choices=["time", "length"],
+        help="spray, pieces: fly the fastest route by the flight model (time, default) or the "
+        "shortest (length: the paper's measure, and the liquid sprayed)",
+    )
+    p.add_argument(
         "--spacing",
         type=float,
         metavar="M",
@@ -175,10 +181,12 @@ def planner_options(args: argparse.Namespace) -> dict:
         raise InputError(
             f"--corner-altitude, --completion and --design belong to method 'spray', not {args.method!r}"
         )
-    if getattr(args, "arc_tolerance", None) is not None:
-        if args.method not in ("spray", "pieces"):
-            raise InputError(f"--arc-tolerance belongs to methods 'spray' and 'pieces', not {args.method!r}")
-        options["arc_tolerance"] = args.arc_tolerance
+    for name in ("arc_tolerance", "objective"):
+        if getattr(args, name, None) is not None:
+            if args.method not in ("spray", "pieces"):
+                flag = "--" + name.replace("_", "-")
+                raise InputError(f"{flag} belongs to methods 'spray' and 'pieces', not {args.method!r}")
+            options[name] = getattr(args, name)
     return options
 
 

@@ -55,7 +55,7 @@ from ..geometry.sweep import SweepFrame, even_counts, even_offsets
 from ..geometry.tour import Variant, order_tasks
 from ..vehicle.flight import Vehicle, flight_time
 from .base import PlanRequest, Route
-from .common import pick_route, spacing_share
+from .common import OBJECTIVES, pick_route, spacing_share
 
 DIRECTIONS = 4
 """Dominant edge directions of the region tried for the decomposition (and for each cell)."""
@@ -732,8 +732,9 @@ def _best(
     vehicle: Vehicle,
     altitude: float,
     arc_tolerance: float,
+    objective: str,
 ) -> tuple[float, float, np.ndarray, np.ndarray, dict]:
-    """The fastest route of one piece (as :func:`~.common.pick_route` picks),
+    """The best route of one piece by ``objective`` (as :func:`~.common.pick_route` picks),
     with its time (s) and length (m) on the ground; its arcs flown as fewer legs
     (:func:`~sprayplan.geometry.arcs.simplify_arcs`, within ``arc_tolerance`` metres)."""
     s_in, e_in = _inside_point(piece.free, start), _inside_point(piece.free, end)
@@ -757,14 +758,20 @@ def _best(
             points, spray = np.vstack([points, end]), np.concatenate([spray, [False]])
         real = apply_points(plane.from_plane, points)
         found.append((flight_time(real, vehicle, altitude).total, path_length(real), real, spray, details))
-    return pick_route(found)
+    return pick_route(found, objective)
 
 
-def plan_general(request: PlanRequest, design: str = "best", arc_tolerance: float = ARC_TOLERANCE_M) -> Route:
+def plan_general(
+    request: PlanRequest,
+    design: str = "best",
+    arc_tolerance: float = ARC_TOLERANCE_M,
+    objective: str = "time",
+) -> Route:
     """Coverage of any field by the ring-and-cells design or the ``pieces`` alternative,
-    whichever flies faster (``design`` forces one); pieces of the free region the start
-    cannot reach come back as ``Route.pieces``. Arcs round obstacles and reflex corners are
-    flown as fewer, longer legs within ``arc_tolerance`` metres outside them (0: as drawn)."""
+    whichever flies faster (by ``objective`` ``length``: is shorter; ``design`` forces one);
+    pieces of the free region the start cannot reach come back as ``Route.pieces``. Arcs
+    round obstacles and reflex corners are flown as fewer, longer legs within
+    ``arc_tolerance`` metres outside them (0: as drawn)."""
     if design not in DESIGNS:
         raise InputError(f"design must be one of {', '.join(DESIGNS)}, got {design!r}")
     if not (math.isfinite(arc_tolerance) and arc_tolerance >= 0):
@@ -781,15 +788,28 @@ def plan_general(request: PlanRequest, design: str = "best", arc_tolerance: floa
         s, e = apply_points(plane.to_plane, np.vstack([request.start, request.end]))
         home = int(np.argmin([p.free.distance(Point(s)) for p in pieces]))
         tolerance = arc_tolerance * plane.radius / request.radius  # metres in the plane
-        main = _best(pieces[home], design, plane, s, e, request.vehicle, request.altitude, tolerance)
+        main = _best(
+            pieces[home], design, plane, s, e, request.vehicle, request.altitude, tolerance, objective
+        )
         others = []
         for k, piece in enumerate(pieces):
             if k != home:
                 entry = _inside_point(piece.free, s)
                 others.append(
-                    _best(piece, design, plane, entry, entry, request.vehicle, request.altitude, tolerance)
+                    _best(
+                        piece,
+                        design,
+                        plane,
+                        entry,
+                        entry,
+                        request.vehicle,
+                        request.altitude,
+                        tolerance,
+                        objective,
+                    )
                 )
-        total = main[0] + sum(o[0] for o in others)
+        rank = OBJECTIVES.index(objective)  # the time or the length of each found route
+        total = main[rank] + sum(o[rank] for o in others)
         if best is None or total < best[0]:
             best = (total, plane, main, others)
     if best is None:

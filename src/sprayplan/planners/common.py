@@ -105,12 +105,27 @@ LENGTH_TIE = 1e-9
 mirror image differ by rounding only); of those the fastest is flown."""
 
 
-def pick_route(candidates: Sequence[tuple]) -> tuple:
-    """Of ``(time s, length m, ...)`` candidates, the shortest of those within
-    :data:`TIME_TOLERANCE` of the fastest, and of equally long ones the fastest (the first
-    of equals)."""
-    fastest = min(c[0] for c in candidates)
-    near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
+OBJECTIVES = ("time", "length")
+"""What a planner ranks its candidate routes by: ``time``, the flight model's (the default:
+what a battery and an operator wait for), or ``length``, the path's metres (the paper's
+measure; with the pump following ground speed it is also the liquid sprayed)."""
+
+
+def objective_option(value: object) -> str:
+    """The ``objective`` option checked: one of :data:`OBJECTIVES`."""
+    if value not in OBJECTIVES:
+        raise InputError(f"objective must be one of {', '.join(OBJECTIVES)}, got {value!r}")
+    return str(value)
+
+
+def pick_route(candidates: Sequence[tuple], objective: str = "time") -> tuple:
+    """Of ``(time s, length m, ...)`` candidates, by ``time``: the shortest of those within
+    :data:`TIME_TOLERANCE` of the fastest; by ``length``: the shortest. Of equally long
+    ones the fastest (the first of equals)."""
+    near = candidates
+    if objective == "time":
+        fastest = min(c[0] for c in candidates)
+        near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
     shortest = min(c[1] for c in near)
     return min((c for c in near if c[1] <= shortest * (1.0 + LENGTH_TIE)), key=lambda c: c[0])
 

@@ -15,7 +15,10 @@ planner spreads its lines inside the headland ring), unless nothing is left.
 A route flies the rings from the outside in and then the lines, or the lines and then the
 rings from the inside out, each ring once round from where the last one was left (its
 point nearest), the steps between rings and the legs to and from the lines with the
-sprayer off. ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the
+sprayer off; or it splits the frontier ring, leaving it half-way round for the inner rings
+and the lines and coming back to fly the rest, so that the steps in and the way back out
+cross the rings square on mid-edge instead of along a corner's bisector (shorter, but two
+more stops). ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the
 *contour* design.
 """
 
@@ -106,6 +109,31 @@ def _ring_blocks(rings: list[Ring], here: np.ndarray) -> dict[bool, tuple[np.nda
     return blocks
 
 
+def _split_blocks(rings: list[Ring], here: np.ndarray, last: np.ndarray) -> dict[bool, tuple]:
+    """The rings with the frontier ``rings[0]`` flown in two parts: from its point nearest
+    ``here`` to a cut, the inner rings from there (each entered at its point nearest the
+    last entry), and from the cut round to the first point again. The cut is the frontier
+    point nearest the middle of the innermost ring ``last``'s longest edge, so that each
+    step in crosses the edges square on (a step between corners is ``1 / sin(a / 2)``
+    times longer) and the way back out ends where the frontier is left off. For both
+    directions (``ccw`` keys): ``(head, on)``, ``(block, on)`` and ``(tail, on)``, each's
+    points and ``sprayed`` flags as :func:`_ring_blocks` gives them."""
+    front = rings[0]
+    following = np.roll(last, -1, axis=0)
+    k = int(np.argmax(np.hypot(*(following - last).T)))
+    s_cut, cut = front.nearest(0.5 * (last[k] + following[k]))
+    s_in, entry = front.nearest(here)
+    inner = _ring_blocks(rings[1:], cut)
+    split = {}
+    for ccw in (True, False):
+        head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
+        tail = np.vstack([cut, front.walk(s_cut, s_in, ccw), entry])
+        on_head = np.append(np.ones(len(head) - 1, bool), False)
+        on_tail = np.append(np.ones(len(tail) - 1, bool), False)
+        split[ccw] = ((head, on_head), inner[ccw], (tail, on_tail))
+    return split
+
+
 @dataclass(frozen=True, eq=False)
 class ContourRoutes:
     """Hybrid and contour routes laid out one after another in the plane: route ``k`` is
@@ -176,6 +204,7 @@ def contour_routes(
         sweeps = [(angle, _lines(last, radius, spacing, angle)) for angle in chosen]
         sweeps = [(a, found) for a, found in sweeps if found is not None] or [(None, None)]
         inward = _ring_blocks(rings, start[0])
+        frontier_split = _split_blocks(rings, start[0], last)
         outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
         for angle, found in sweeps:
             variants = list(sweep_variants()) if found is not None else [(False, True)]
@@ -183,9 +212,13 @@ def contour_routes(
                 lines = [] if found is None else passes(*found, reverse, first_forward)
                 ends = np.array([p for line in lines for p in (line.entry, line.exit)]).reshape(-1, 2)
                 on_lines = np.arange(len(ends)) < len(ends) - 1  # lines and joins; off the last
-                for first_rings in (True, False):
+                for first_rings, split in ((True, False), (True, True), (False, False)):
                     for ccw in (True, False):
-                        if first_rings:
+                        if split:
+                            (head, head_on), (block, on), (tail, tail_on) = frontier_split[ccw]
+                            route = [start, head, block, ends, tail, end]
+                            sprayed = [[False], head_on, on, on_lines, tail_on, [False]]
+                        elif first_rings:
                             block, on = inward[ccw]
                             route, sprayed = [start, block, ends, end], [[False], on, on_lines, [False]]
                         else:
@@ -204,6 +237,7 @@ def contour_routes(
                                 "rings": k + 1,
                                 "design": "contour" if k == len(every) else "hybrid",
                                 "ring_first": first_rings,
+                                "split_frontier": split,
                             }
                         )
     size = np.array([len(p) for p in pieces])

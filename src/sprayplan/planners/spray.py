@@ -20,10 +20,10 @@ inside ``M'`` because it is convex. Every point of ``open(M, r)`` is either with
 (:mod:`.contours`).
 
 The route is chosen by the judge's flight-time model of the complete path, take-off and
-landing legs included (the shortest of those within 1 % of the fastest): every line
-direction parallel to an edge of ``M'`` or ``M''``, the four ways through the lines, both
-ring directions, and ring first or last; the ring is entered where it costs least on the
-way from the previous point to the next.
+landing legs included (the shortest of those within 1 % of the fastest; with
+``objective="length"`` the shortest): every line direction parallel to an edge of ``M'``
+or ``M''``, the four ways through the lines, both ring directions, and ring first or last;
+the ring is entered where it costs least on the way from the previous point to the next.
 
 ``completion="dry-walk"`` is the alternative design, kept for measurement: the paper's
 sweep (lines ``2 r`` apart over ``M'``, joined along the frontier), then only the stretches of
@@ -62,7 +62,7 @@ from ..geometry.sweep import SweepFrame, even_counts, even_covering_lines, front
 from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_time
 from .base import PlanRequest, Route, register
 from .cells import ARC_TOLERANCE_M, plan_general
-from .common import TIME_TOLERANCE, Pass, passes, pick_route, spacing_share, sweep_variants
+from .common import TIME_TOLERANCE, Pass, objective_option, passes, pick_route, spacing_share, sweep_variants
 from .contours import ContourRoutes, contour_routes
 from .paper import ShortestFrontierRoute
 
@@ -542,7 +542,7 @@ def _plane(footprint: GroundFootprint, line_angle: float) -> Plane:
 
 @register(
     "spray",
-    options=("completion", "corner_altitude", "corner_min_area", "design", "arc_tolerance"),
+    options=("completion", "corner_altitude", "corner_min_area", "design", "arc_tolerance", "objective"),
     spacing=True,
 )
 def plan_spray(request: PlanRequest) -> Route:
@@ -550,6 +550,7 @@ def plan_spray(request: PlanRequest) -> Route:
     or have holes or no-spray zones go to :func:`.cells.plan_general`."""
     options = dict(request.options)
     completion = options.pop("completion", "ring")
+    objective = objective_option(options.pop("objective", "time"))
     if completion not in COMPLETIONS:
         raise InputError(f"completion must be one of {', '.join(COMPLETIONS)}, got {completion!r}")
     footprint = request.footprint or GroundFootprint.circle(request.radius)
@@ -574,6 +575,7 @@ def plan_spray(request: PlanRequest) -> Route:
             request,
             str(options.pop("design", "best")),
             _metres(options.pop("arc_tolerance", ARC_TOLERANCE_M)),
+            objective,
         )
     field = request.field.polygon
     routes = ring_routes if completion == "ring" else dry_walk_routes
@@ -631,7 +633,9 @@ def plan_spray(request: PlanRequest) -> Route:
         longest = frontier.length * (1.0 + 1e-12) if frontier else math.inf
         ring_wanted = design in ("ring", "best")
         if design in ("hybrid", "contour"):
-            found = _contour_candidates(request, regions, plane, angles, s, e, max_spacing, math.inf, design)
+            found = _contour_candidates(
+                request, regions, plane, angles, s, e, max_spacing, math.inf, design, objective
+            )
             candidates += found
             ring_wanted = not found  # no inner ring fits: the headland ring and lines
         if ring_wanted and completion == "ring" and not detours and len(regions.m2):
@@ -641,8 +645,9 @@ def plan_spray(request: PlanRequest) -> Route:
             )
             allowed = timed.lengths <= longest
             if allowed.any():
-                # only routes this close to the fastest can be picked (see pick_route)
-                near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
+                near = allowed
+                if objective == "time":  # only routes this close to the fastest can be picked
+                    near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
                 for k in np.flatnonzero(near).tolist():
                     candidates.append((float(timed.times[k]), float(timed.lengths[k]), (timed, k, plane)))
         elif ring_wanted:
@@ -658,19 +663,26 @@ def plan_spray(request: PlanRequest) -> Route:
         if design == "best":
             fastest = min((c[0] for c in candidates), default=math.inf)
             candidates += _contour_candidates(
-                request, regions, plane, angles, s, e, max_spacing, fastest, design
+                request, regions, plane, angles, s, e, max_spacing, fastest, design, objective
             )
         if frontier is not None:
             candidates = [c for c in candidates if c[1] <= longest]
             fastest = min((c[0] for c in candidates), default=math.inf)
-            # it is the longest candidate left, so it is flown only if it is the fastest
-            if least_flight_time(frontier.length, request.vehicle, request.altitude, regions.m1) < fastest:
+            # it is the longest candidate left: flown only if it is the fastest, or the only one
+            if objective == "length":
+                useful = not candidates
+            else:
+                useful = (
+                    least_flight_time(frontier.length, request.vehicle, request.altitude, regions.m1)
+                    < fastest
+                )
+            if useful:
                 points, spray = frontier.build()
                 cost = flight_time(points, request.vehicle, request.altitude).total
                 details = {"lines": None, "direction": None, "ring_first": None, "design": "frontier"}
                 payload = (points, spray, np.full(len(points), np.nan), details, plane, 0)
                 candidates.append((cost, path_length(points), payload))
-    payload = pick_route(candidates)[2]
+    payload = pick_route(candidates, objective)[2]
     if isinstance(payload[0], TimedRoutes):
         timed, k, plane = payload
         payload = (*timed.route(k), plane, 0)  # laid out on the ground already
@@ -708,9 +720,13 @@ def _contour_candidates(
     max_spacing: float,
     fastest: float,
     design: str,
+    objective: str = "time",
 ) -> list[tuple]:
     """The hybrid and contour routes (:mod:`.contours`) within :data:`TIME_TOLERANCE` of the
-    fastest of them and of ``fastest`` (s, a route already found), as candidates."""
+    fastest of them and of ``fastest`` (s, a route already found), as candidates; every one
+    by ``objective`` ``length``."""
+    if objective == "length":
+        fastest = math.inf
     vertical = flight_time(np.zeros((2, 2)), request.vehicle, request.altitude).total
     keep = partial(
         fastest_directions, max_spacing=max_spacing, vehicle=request.vehicle, count=CONTOUR_DIRECTIONS
@@ -725,6 +741,8 @@ def _contour_candidates(
     real = apply_points(plane.from_plane, contours.points)
     times, lengths = flight_times(real, owner, request.vehicle, request.altitude)
     near = times <= min(times.min(), fastest) * (1.0 + TIME_TOLERANCE)
+    if objective == "length":
+        near = np.ones(len(times), bool)
     return [(float(times[k]), float(lengths[k]), (contours, k, plane)) for k in np.flatnonzero(near).tolist()]
 
 
@@ -733,12 +751,17 @@ def _real_angle(plane: Plane, angle: float) -> float:
     return math.atan2(d[1], d[0]) % math.pi
 
 
-@register("pieces", options=("arc_tolerance",), spacing=True)
+@register("pieces", options=("arc_tolerance", "objective"), spacing=True)
 def plan_pieces(request: PlanRequest) -> Route:
     """The simpler alternative for any field: headland rings, then lines of one direction
     across the whole field, their pieces flown in sweep order (see :mod:`.cells`)."""
     options = dict(request.options)
-    return plan_general(request, "pieces", _metres(options.pop("arc_tolerance", ARC_TOLERANCE_M)))
+    return plan_general(
+        request,
+        "pieces",
+        _metres(options.pop("arc_tolerance", ARC_TOLERANCE_M)),
+        objective_option(options.pop("objective", "time")),
+    )
 
 
 def _metres(value: object) -> float:
