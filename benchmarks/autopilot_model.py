@@ -48,12 +48,15 @@ def main() -> None:
     parser.add_argument("--radius", type=float, default=5.0)
     parser.add_argument("--seed", type=int, default=2021)
     parser.add_argument("--design", default="ring", help="the spray planner's design (default ring)")
+    parser.add_argument("--objective", default="time", choices=["time", "length"])
     args = parser.parse_args()
     plans = [
-        sprayplan.plan(c.polygon, radius=args.radius, design=args.design) for c in paper_cases(args.seed, 5)
+        sprayplan.plan(c.polygon, radius=args.radius, design=args.design, objective=args.objective)
+        for c in paper_cases(args.seed, 5)
     ]
     lines = [
-        f"# {len(plans)} random polygons, spray planner (design {args.design}), r = {args.radius:g} m, "
+        f"# {len(plans)} random polygons, spray planner (design {args.design}, objective "
+        f"{args.objective}), r = {args.radius:g} m, "
         f"{datetime.date.today()}\n",
         "| flight | SPRAY_SPEED_MIN | mean reachable coverage | worst | mean field coverage "
         "| mean time (s) |",

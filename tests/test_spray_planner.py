@@ -323,24 +323,52 @@ def test_the_shortest_objective_stays_inside_covers_and_is_never_longer(design, 
     assert figures.path_length_m <= evaluate(fastest).path_length_m * (1 + 1e-9), (polygon.wkt, radius)
 
 
-def test_a_split_frontier_steps_in_square_on():
-    from sprayplan.planners.contours import inner_rings
+def test_a_split_frontier_steps_in_square_on_and_its_open_rings_wet_as_much(monkeypatch):
+    from sprayplan.planners import contours
 
     radius = 2.5
     triangle = Polygon([(0, 0), (30, 0), (15, 15 * math.sqrt(3))])
-    plan = sprayplan.plan(triangle, radius=radius, spacing=5.0, design="contour", objective="length")
-    assert plan.details["split_frontier"] and plan.details["lines"] == 0
     m1 = np.asarray(erode(triangle, radius).exterior.coords)[:-1][::-1]  # counter-clockwise
-    rings = inner_rings(m1, radius, 5.0)
+    rings = contours.inner_rings(m1, radius, 5.0)
     depth = len(rings) * radius * (1.0 + math.sin(math.pi / 6))  # each step from a 60 deg corner
     perimeters = [Polygon(ring).exterior.length for ring in [m1, *rings]]
+
+    def plan():
+        return sprayplan.plan(triangle, radius=radius, spacing=5.0, design="contour", objective="length")
+
+    opened = plan()
+    with monkeypatch.context() as patch:
+        patch.setattr(contours, "_widest_openings", lambda *args: {True: 0.0, False: 0.0})
+        closed = plan()
+    assert closed.details["split_frontier"] and closed.details["lines"] == 0
     # the frontier and each ring once round, and the steps in and the way out straight across
     # the rings' edges: twice the innermost ring's depth, where a step along the bisector
     # would be twice as long (1 / sin 30 deg)
-    assert evaluate(plan).path_length_m == pytest.approx(sum(perimeters) + 2.0 * depth, rel=1e-9)
-    assert evaluate(plan).coverage_reachable >= 0.9999
+    assert evaluate(closed).path_length_m == pytest.approx(sum(perimeters) + 2.0 * depth, rel=1e-9)
+    # left open where the legs between them and the rings' far sides wet what the arcs did
+    assert opened.details["split_frontier"]
+    assert evaluate(opened).path_length_m < evaluate(closed).path_length_m - 1.0
+    for found in (opened, closed):
+        assert evaluate(found).coverage_reachable >= 0.9999
+        assert excursion(found.waypoints, erode(triangle, radius)) <= 1e-9
     fastest = sprayplan.plan(triangle, radius=radius, spacing=5.0, design="contour")
-    assert evaluate(plan).path_length_m < evaluate(fastest).path_length_m
+    assert evaluate(opened).path_length_m <= evaluate(fastest).path_length_m
+
+
+def test_an_inner_ring_whose_band_alone_wets_ground_is_not_left_open():
+    from sprayplan.geometry.ring import Ring
+    from sprayplan.planners import contours
+
+    # a long rectangle: one ring 2r inside, lines beyond it; what the ring's band wets past
+    # the cut nothing else wets, so no opening keeps the coverage
+    radius = 2.5
+    m1 = np.array([(0.0, 0.0), (60.0, 0.0), (60.0, 30.0), (0.0, 30.0)])
+    inner = contours.inner_rings(m1, radius, 5.0)[:1]
+    rings = [Ring(m1), Ring(inner[0])]
+    cut = np.array([30.0, 0.0])
+    feet = [float(rings[1].nearest(cut)[0])]
+    m2 = m1 + np.array([[radius, radius], [-radius, radius], [-radius, -radius], [radius, -radius]])
+    assert contours._widest_openings(rings, feet, cut, m2, radius) == {True: 0.0, False: 0.0}
 
 
 def test_an_unknown_objective_is_refused(rectangle):

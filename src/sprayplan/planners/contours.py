@@ -15,11 +15,16 @@ planner spreads its lines inside the headland ring), unless nothing is left.
 A route flies the rings from the outside in and then the lines, or the lines and then the
 rings from the inside out, each ring once round from where the last one was left (its
 point nearest), the steps between rings and the legs to and from the lines with the
-sprayer off; or it splits the frontier ring, leaving it half-way round for the inner rings
-and the lines and coming back to fly the rest, so that the steps in and the way back out
-cross the rings square on mid-edge instead of along a corner's bisector (shorter, but two
-more stops). ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the
-*contour* design.
+sprayer off; or it splits the frontier ring, leaving it at a cut for the inner rings and
+the lines and coming back there to fly the rest, so that the way in and the way back out
+cross the rings mid-edge instead of along a corner's bisector. Such a route leaves each
+inner ring open at the cut, entering it ahead of its point nearest the cut and leaving it
+as far behind, on a diagonal from the last, as far as the excursion still wets all of
+``M''`` that the closed rings wet (measured on the buffers' polygons, the opening found by
+bisection): where the rings' far sides or the diagonals wet what the left-out arcs did
+(a field not much wider than its rings), that saves most of the steps in.
+
+``k`` inner rings then lines is the *hybrid*; as many rings as fit, the *contour* design.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from ..geometry.polyline import cyclic_next, cyclic_previous, drop_zero_segments, signed_area
 from ..geometry.region import convex_offset
@@ -109,29 +115,105 @@ def _ring_blocks(rings: list[Ring], here: np.ndarray) -> dict[bool, tuple[np.nda
     return blocks
 
 
-def _split_blocks(rings: list[Ring], here: np.ndarray, last: np.ndarray) -> dict[bool, tuple]:
+OPENING_SEARCH_STEPS = 7
+"""Halvings of the search for how far the inner rings may be left open at the cut."""
+OPENING_SLACK = 1e-6
+"""Share of ``M''`` an opening may leave dry that the unopened rings wet (the buffers that
+measure it are polygons within 0.1 % of ``r`` of the discs)."""
+
+
+def _split_blocks(
+    rings: list[Ring], here: np.ndarray, last: np.ndarray, m2: np.ndarray, radius: float
+) -> dict[bool, tuple]:
     """The rings with the frontier ``rings[0]`` flown in two parts: from its point nearest
-    ``here`` to a cut, the inner rings from there (each entered at its point nearest the
-    last entry), and from the cut round to the first point again. The cut is the frontier
-    point nearest the middle of the innermost ring ``last``'s longest edge, so that each
-    step in crosses the edges square on (a step between corners is ``1 / sin(a / 2)``
-    times longer) and the way back out ends where the frontier is left off. For both
-    directions (``ccw`` keys): ``(head, on)``, ``(block, on)`` and ``(tail, on)``, each's
-    points and ``sprayed`` flags as :func:`_ring_blocks` gives them."""
+    ``here`` to a cut, the inner rings from there, and from the cut round to the first point
+    again. The cut is the frontier point nearest the middle of the innermost ring ``last``'s
+    longest edge, so that the way in and the way back out cross the rings' edges, not their
+    corners (a step between corners is ``1 / sin(a / 2)`` times longer); the inner rings
+    are left open there as far as :func:`_widest_openings` finds, each entered diagonally
+    from the last (:func:`_opened_excursion`). For both directions (``ccw`` keys):
+    ``(head, on)``, ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags
+    as :func:`_ring_blocks` gives them (the way back out from the block's end, or from the
+    lines after it, to the cut is dry)."""
     front = rings[0]
     following = np.roll(last, -1, axis=0)
     k = int(np.argmax(np.hypot(*(following - last).T)))
     s_cut, cut = front.nearest(0.5 * (last[k] + following[k]))
     s_in, entry = front.nearest(here)
-    inner = _ring_blocks(rings[1:], cut)
+    feet = [float(ring.nearest(cut)[0]) for ring in rings[1:]]
+    openings = _widest_openings(rings, feet, cut, m2, radius)
     split = {}
     for ccw in (True, False):
         head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
         tail = np.vstack([cut, front.walk(s_cut, s_in, ccw), entry])
-        on_head = np.append(np.ones(len(head) - 1, bool), False)
+        inner = _opened_excursion(rings, feet, cut, openings[ccw], ccw)[1:]
+        on_head = np.ones(len(head), bool)  # on the way in to the first ring too
+        on_inner = np.append(np.ones(len(inner) - 1, bool), False)
         on_tail = np.append(np.ones(len(tail) - 1, bool), False)
-        split[ccw] = ((head, on_head), inner[ccw], (tail, on_tail))
+        split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail))
     return split
+
+
+def _opened_excursion(
+    rings: list[Ring], feet: list[float], cut: np.ndarray, opening: float, ccw: bool
+) -> np.ndarray:
+    """From the frontier point ``cut`` round every inner ring ``rings[1:]`` but an arc of
+    ``2 opening`` metres centred on its point nearest ``cut`` (at arc length ``feet[k]`` on
+    ring ``k + 1``): into each ring ``opening`` ahead of that point, round to ``opening``
+    behind it, on to the next ring; the points, every step sprayed. The legs between rings
+    cross the left-out arcs diagonally."""
+    points = [cut]
+    ahead = opening if ccw else -opening
+    for ring, s_foot in zip(rings[1:], feet, strict=True):
+        s_a, s_b = s_foot + ahead, s_foot - ahead
+        walk = ring.walk(s_a, s_b if opening > 0.0 else None, ccw)  # not open: once round
+        points.extend([ring.point_at(s_a)[None], walk, ring.point_at(s_b)[None]])
+    return np.vstack(points)
+
+
+def _widest_openings(
+    rings: list[Ring], feet: list[float], cut: np.ndarray, m2: np.ndarray, radius: float
+) -> dict[bool, float]:
+    """For each direction (``ccw`` keys), the widest opening (m, see
+    :func:`_opened_excursion`) found whose excursion still wets all of ``M''`` (the convex
+    ``m2``) that the unopened one wets, up to :data:`OPENING_SLACK`; the rings stay open
+    only within the innermost one's edge at the cut. A bisection, after a test of its
+    finest opening (most rings wet ground beyond them that nothing else wets); the other way
+    round tried first at the opening found one way (the two excursions are near mirror
+    images)."""
+    inner = shapely.Polygon(m2) if len(m2) >= 3 else shapely.Polygon()
+    if inner.area <= 0.0:
+        return {True: 0.0, False: 0.0}
+
+    def dry(opening: float, ccw: bool) -> shapely.Geometry:
+        excursion = _opened_excursion(rings, feet, cut, opening, ccw)
+        swept = shapely.buffer(shapely.linestrings(excursion), radius)
+        return shapely.difference(inner, swept)
+
+    closed = dry(0.0, True)  # what the lines wet, and slivers the buffers' polygons leave
+    allowed = OPENING_SLACK * inner.area
+
+    def wets(opening: float, ccw: bool) -> bool:
+        return bool(shapely.difference(dry(opening, ccw), closed).area <= allowed)
+
+    last, s_foot = rings[-1], feet[-1]
+    edge = min(int(np.searchsorted(last.cumulative, s_foot, side="right")) - 1, len(last.vertices) - 1)
+    room = float(min(s_foot - last.cumulative[edge], last.cumulative[edge + 1] - s_foot))
+    least = room * 0.5**OPENING_SEARCH_STEPS  # the bisection's resolution
+    found: dict[bool, float] = {}
+    for ccw in (True, False):
+        if found and wets(found[True], ccw):
+            found[ccw] = found[True]
+            continue
+        if not wets(least, ccw):  # a ring's band is all that wets the ground beyond it
+            found[ccw] = 0.0
+            continue
+        lo, hi = least, room
+        for _ in range(OPENING_SEARCH_STEPS - 1):
+            middle = 0.5 * (lo + hi)
+            lo, hi = (middle, hi) if wets(middle, ccw) else (lo, middle)
+        found[ccw] = lo
+    return found
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,13 +258,17 @@ def contour_routes(
     vehicle: Vehicle,
     budget: float = math.inf,
     design: str = "best",
+    split_frontier: bool = False,
 ) -> ContourRoutes | None:
     """Every hybrid and contour route (``None`` when none is left): the rings from the
     outside in then the lines, or the lines then the rings from the inside out, either way
     round; the lines inside the last ring in the directions of ``angles`` that ``rank(region,
     angles)`` keeps for that region, each of the four ways through them. Ring counts whose
     rings alone take longer than ``budget`` seconds on the ground (a route to beat) are
-    left out; ``design`` keeps the ``hybrid`` counts, the ``contour`` one, or both (``best``)."""
+    left out; ``design`` keeps the ``hybrid`` counts, the ``contour`` one, or both (``best``).
+    ``split_frontier`` adds the routes that split the frontier ring and leave the inner rings
+    open (shorter, but the calibrated ArduCopter model flies them slower: more of their
+    turns need a hold)."""
     every = inner_rings(m1, radius, spacing)
     hybrid = {k for k in HYBRID_RINGS if k < len(every)} if design in ("hybrid", "best") else set()
     contour = {len(every)} if design in ("contour", "best") else set()
@@ -195,6 +281,7 @@ def contour_routes(
     if not counts:
         return None
     start, end = np.reshape(s, (1, 2)), np.reshape(e, (1, 2))
+    layouts = [(True, False), (False, False)] + ([(True, True)] if split_frontier else [])
     pieces, flags, details = [], [], []
     for k in counts:
         rings = [Ring(m1), *(Ring(r) for r in every[:k])]
@@ -204,7 +291,9 @@ def contour_routes(
         sweeps = [(angle, _lines(last, radius, spacing, angle)) for angle in chosen]
         sweeps = [(a, found) for a, found in sweeps if found is not None] or [(None, None)]
         inward = _ring_blocks(rings, start[0])
-        frontier_split = _split_blocks(rings, start[0], last)
+        frontier_split = (
+            _split_blocks(rings, start[0], last, convex_offset(m1, radius), radius) if split_frontier else {}
+        )
         outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
         for angle, found in sweeps:
             variants = list(sweep_variants()) if found is not None else [(False, True)]
@@ -212,7 +301,7 @@ def contour_routes(
                 lines = [] if found is None else passes(*found, reverse, first_forward)
                 ends = np.array([p for line in lines for p in (line.entry, line.exit)]).reshape(-1, 2)
                 on_lines = np.arange(len(ends)) < len(ends) - 1  # lines and joins; off the last
-                for first_rings, split in ((True, False), (True, True), (False, False)):
+                for first_rings, split in layouts:
                     for ccw in (True, False):
                         if split:
                             (head, head_on), (block, on), (tail, tail_on) = frontier_split[ccw]

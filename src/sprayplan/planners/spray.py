@@ -733,7 +733,17 @@ def _contour_candidates(
     )
     budget = fastest * (1.0 + TIME_TOLERANCE) - vertical  # on the ground: less take-off and landing
     contours = contour_routes(
-        regions.m1, plane.radius, max_spacing, angles, s, e, keep, request.vehicle, budget, design
+        regions.m1,
+        plane.radius,
+        max_spacing,
+        angles,
+        s,
+        e,
+        keep,
+        request.vehicle,
+        budget,
+        design,
+        split_frontier=objective == "length",
     )
     if contours is None:
         return []
