@@ -323,6 +323,19 @@ def test_the_shortest_objective_stays_inside_covers_and_is_never_longer(design, 
     assert figures.path_length_m <= evaluate(fastest).path_length_m * (1 + 1e-9), (polygon.wkt, radius)
 
 
+@settings(max_examples=15)
+@given(fields_and_radii(max_lines=30), st.floats(0.3, 0.9))
+def test_the_shortest_route_of_an_elliptical_footprint_stays_inside_and_covers(case, ratio):
+    polygon, radius = case
+    altitude = 4.0
+    b = altitude / radius**2
+    sprinkler = Paraboloid(ratio * b, b)
+    plan = sprayplan.plan(polygon, sprinkler=sprinkler, altitude=altitude, design="best", objective="length")
+    assume(not plan.hover)
+    assert excursion(plan.waypoints, erode_by(polygon, plan.footprint)) <= 1e-6, (polygon.wkt, radius, ratio)
+    assert evaluate(plan).coverage_reachable >= 0.999, (polygon.wkt, radius, ratio)
+
+
 def test_a_split_frontier_steps_in_square_on_and_its_open_rings_wet_as_much(monkeypatch):
     from sprayplan.planners import contours
 
@@ -366,7 +379,7 @@ def test_an_inner_ring_whose_band_alone_wets_ground_is_not_left_open():
     inner = contours.inner_rings(m1, radius, 5.0)[:1]
     rings = [Ring(m1), Ring(inner[0])]
     cut = np.array([30.0, 0.0])
-    feet = [float(rings[1].nearest(cut)[0])]
+    feet = [contours._foot(rings[1], cut)]
     m2 = m1 + np.array([[radius, radius], [-radius, radius], [-radius, -radius], [radius, -radius]])
     assert contours._widest_openings(rings, feet, cut, m2, radius) == {True: 0.0, False: 0.0}
 

@@ -133,14 +133,14 @@ def _split_blocks(
     are left open there as far as :func:`_widest_openings` finds, each entered diagonally
     from the last (:func:`_opened_excursion`). For both directions (``ccw`` keys):
     ``(head, on)``, ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags
-    as :func:`_ring_blocks` gives them (the way back out from the block's end, or from the
-    lines after it, to the cut is dry)."""
+    as :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it
+    would wet its strip twice)."""
     front = rings[0]
     following = np.roll(last, -1, axis=0)
     k = int(np.argmax(np.hypot(*(following - last).T)))
     s_cut, cut = front.nearest(0.5 * (last[k] + following[k]))
     s_in, entry = front.nearest(here)
-    feet = [float(ring.nearest(cut)[0]) for ring in rings[1:]]
+    feet = [_foot(ring, cut) for ring in rings[1:]]
     openings = _widest_openings(rings, feet, cut, m2, radius)
     split = {}
     for ccw in (True, False):
@@ -155,24 +155,37 @@ def _split_blocks(
 
 
 def _opened_excursion(
-    rings: list[Ring], feet: list[float], cut: np.ndarray, opening: float, ccw: bool
+    rings: list[Ring], feet: list[tuple[float, float]], cut: np.ndarray, opening: float, ccw: bool
 ) -> np.ndarray:
     """From the frontier point ``cut`` round every inner ring ``rings[1:]`` but an arc of
-    ``2 opening`` metres centred on its point nearest ``cut`` (at arc length ``feet[k]`` on
-    ring ``k + 1``): into each ring ``opening`` ahead of that point, round to ``opening``
-    behind it, on to the next ring; the points, every step sprayed. The legs between rings
-    cross the left-out arcs diagonally."""
+    twice ``opening`` metres, at most its edge's, centred on its point nearest ``cut``
+    (``feet[k]``: its arc length on ring ``k + 1`` and how far it is from the edge's ends):
+    into each ring that far ahead of the point, round to as far behind it, on to the next
+    ring; the points, every step sprayed. The legs between rings cross the left-out arcs
+    diagonally."""
     points = [cut]
-    ahead = opening if ccw else -opening
-    for ring, s_foot in zip(rings[1:], feet, strict=True):
+    for ring, (s_foot, room) in zip(rings[1:], feet, strict=True):
+        ahead = min(opening, room) if ccw else -min(opening, room)
         s_a, s_b = s_foot + ahead, s_foot - ahead
-        walk = ring.walk(s_a, s_b if opening > 0.0 else None, ccw)  # not open: once round
+        walk = ring.walk(s_a, s_b if ahead != 0.0 else None, ccw)  # not open: once round
         points.extend([ring.point_at(s_a)[None], walk, ring.point_at(s_b)[None]])
     return np.vstack(points)
 
 
+def _foot(ring: Ring, point: np.ndarray) -> tuple[float, float]:
+    """The arc length of ``ring``'s point nearest ``point`` and how far (m) that is from
+    the nearer end of its edge."""
+    s_foot, _ = ring.nearest(point)
+    edge = min(int(np.searchsorted(ring.cumulative, s_foot, side="right")) - 1, len(ring.vertices) - 1)
+    return float(s_foot), float(min(s_foot - ring.cumulative[edge], ring.cumulative[edge + 1] - s_foot))
+
+
 def _widest_openings(
-    rings: list[Ring], feet: list[float], cut: np.ndarray, m2: np.ndarray, radius: float
+    rings: list[Ring],
+    feet: list[tuple[float, float]],
+    cut: np.ndarray,
+    m2: np.ndarray,
+    radius: float,
 ) -> dict[bool, float]:
     """For each direction (``ccw`` keys), the widest opening (m, see
     :func:`_opened_excursion`) found whose excursion still wets all of ``M''`` (the convex
@@ -196,9 +209,7 @@ def _widest_openings(
     def wets(opening: float, ccw: bool) -> bool:
         return bool(shapely.difference(dry(opening, ccw), closed).area <= allowed)
 
-    last, s_foot = rings[-1], feet[-1]
-    edge = min(int(np.searchsorted(last.cumulative, s_foot, side="right")) - 1, len(last.vertices) - 1)
-    room = float(min(s_foot - last.cumulative[edge], last.cumulative[edge + 1] - s_foot))
+    room = max(room for _, room in feet)
     least = room * 0.5**OPENING_SEARCH_STEPS  # the bisection's resolution
     found: dict[bool, float] = {}
     for ccw in (True, False):
