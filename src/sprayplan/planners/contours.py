@@ -189,11 +189,10 @@ def _widest_openings(
 ) -> dict[bool, float]:
     """For each direction (``ccw`` keys), the widest opening (m, see
     :func:`_opened_excursion`) found whose excursion still wets all of ``M''`` (the convex
-    ``m2``) that the unopened one wets, up to :data:`OPENING_SLACK`; the rings stay open
-    only within the innermost one's edge at the cut. A bisection, after a test of its
-    finest opening (most rings wet ground beyond them that nothing else wets); the other way
-    round tried first at the opening found one way (the two excursions are near mirror
-    images)."""
+    ``m2``) that the unopened one wets, up to :data:`OPENING_SLACK`; each ring is open at
+    most within its own edge at the cut. A bisection, after a test of its finest opening
+    (most rings wet ground beyond them that nothing else wets); the other way round tried
+    first at the opening found one way (the two excursions are near mirror images)."""
     inner = shapely.Polygon(m2) if len(m2) >= 3 else shapely.Polygon()
     if inner.area <= 0.0:
         return {True: 0.0, False: 0.0}
