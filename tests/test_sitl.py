@@ -328,6 +328,23 @@ def test_a_round_plaza_drawn_with_256_vertices_is_flown_on_fewer_and_a_third_fas
     assert figures.flight_time_s <= 0.75 * flown_figures(as_drawn).flight_time_s
 
 
+def test_the_shortest_route_with_open_rings_is_flown_inside_and_complete(tmp_path):
+    """The contour design's shortest route on a triangle: the frontier split at a cut, the
+    inner rings left open there and entered on diagonals. ArduCopter flies it inside the
+    fence and wets what the plan wets. (At 4 m/s this triangle's sharp corners are cut:
+    0.9932 flown against 0.9938 for the ring design, 2026-12-22.)"""
+    from shapely.geometry import Polygon as ShapelyPolygon
+
+    triangle = ShapelyPolygon([(0.0, 0.0), (36.0, 0.0), (14.0, 30.0)])
+    field = Field.from_local(triangle, ORIGIN, "triangle")
+    plan = sprayplan.plan(
+        field, radius=2.5, speed=2.0, design="contour", objective="length", margin=TRACKING_MARGIN_M[2.0]
+    )
+    assert plan.details["split_frontier"]
+    telemetry, track, figures, _ = fly_and_judge(tmp_path, plan)
+    assert_flown_inside_and_complete(telemetry, track, figures, plan)
+
+
 def test_a_hectare_is_flown_in_sorties_one_after_another(tmp_path):
     field = Field.from_local(box(0, 0, 100, 100), ORIGIN, "hectare")
     plan = sprayplan.plan(
