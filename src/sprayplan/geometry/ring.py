@@ -36,10 +36,16 @@ class Ring:
         along = np.hypot(*(np.asarray(point, float) - start).T)
         return self.cumulative[edge] + np.minimum(along, self.edge_lengths[edge])
 
+    def edge_at(self, s: float | np.ndarray) -> int | np.ndarray:
+        """Index of the edge holding arc length ``s`` (``0 <= s <= perimeter``; a vertex
+        belongs to the edge it starts, the last vertex to the last edge)."""
+        edge = (np.searchsorted(self.cumulative, s, side="right") - 1).clip(0, len(self.vertices) - 1)
+        return int(edge) if np.ndim(edge) == 0 else edge
+
     def point_at(self, s: float) -> np.ndarray:
         """The ring point at arc length ``s``."""
         s = float(s) % self.perimeter
-        edge = min(int(np.searchsorted(self.cumulative, s, side="right")) - 1, len(self.vertices) - 1)
+        edge = self.edge_at(s)
         t = (s - self.cumulative[edge]) / max(self.edge_lengths[edge], 1e-300)
         following = self.vertices[(edge + 1) % len(self.vertices)]
         return self.vertices[edge] + t * (following - self.vertices[edge])
@@ -119,7 +125,7 @@ class Ring:
         start repeats it; such zero-length steps are no move)."""
         n = len(self.vertices)
         s = np.asarray(s, float) % self.perimeter
-        edge = np.minimum(np.searchsorted(self.cumulative, s, side="right") - 1, n - 1)
+        edge = self.edge_at(s)
         t = (s - self.cumulative[edge]) / np.maximum(self.edge_lengths[edge], 1e-300)
         start = self.vertices[edge] + t[:, None] * (self.vertices[(edge + 1) % n] - self.vertices[edge])
         step = np.arange(1, n + 1) if ccw else -np.arange(n)

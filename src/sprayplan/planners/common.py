@@ -118,14 +118,22 @@ def objective_option(value: object) -> str:
     return str(value)
 
 
+def pickable(times: np.ndarray, fastest: float, objective: str) -> np.ndarray:
+    """Which routes of flight ``times`` (s) :func:`pick_route` may still pick when the
+    fastest takes ``fastest`` s: by ``time`` those within :data:`TIME_TOLERANCE` of it, by
+    ``length`` all."""
+    times = np.asarray(times, float)
+    if objective == "length":
+        return np.ones(times.shape, bool)
+    return times <= fastest * (1.0 + TIME_TOLERANCE)
+
+
 def pick_route(candidates: Sequence[tuple], objective: str = "time") -> tuple:
     """Of ``(time s, length m, ...)`` candidates, by ``time``: the shortest of those within
     :data:`TIME_TOLERANCE` of the fastest; by ``length``: the shortest. Of equally long
     ones the fastest (the first of equals)."""
-    near = candidates
-    if objective == "time":
-        fastest = min(c[0] for c in candidates)
-        near = [c for c in candidates if c[0] <= fastest * (1.0 + TIME_TOLERANCE)]
+    times = [c[0] for c in candidates]
+    near = [c for c, ok in zip(candidates, pickable(times, min(times), objective), strict=True) if ok]
     shortest = min(c[1] for c in near)
     return min((c for c in near if c[1] <= shortest * (1.0 + LENGTH_TIE)), key=lambda c: c[0])
 

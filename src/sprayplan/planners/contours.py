@@ -136,7 +136,7 @@ def _split_blocks(
     as :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it
     would wet its strip twice)."""
     front = rings[0]
-    following = np.roll(last, -1, axis=0)
+    following = cyclic_next(last)
     k = int(np.argmax(np.hypot(*(following - last).T)))
     s_cut, cut = front.nearest(0.5 * (last[k] + following[k]))
     s_in, entry = front.nearest(here)
@@ -176,7 +176,7 @@ def _foot(ring: Ring, point: np.ndarray) -> tuple[float, float]:
     """The arc length of ``ring``'s point nearest ``point`` and how far (m) that is from
     the nearer end of its edge."""
     s_foot, _ = ring.nearest(point)
-    edge = min(int(np.searchsorted(ring.cumulative, s_foot, side="right")) - 1, len(ring.vertices) - 1)
+    edge = ring.edge_at(s_foot)
     return float(s_foot), float(min(s_foot - ring.cumulative[edge], ring.cumulative[edge + 1] - s_foot))
 
 

@@ -91,7 +91,7 @@ def _candidates(ring: Ring, sweeps) -> _Candidates:
     head, second = pick(sweeps.first, sweeps.last), pick(sweeps.second, sweeps.penultimate)
     before_foot, foot = pick(sweeps.penultimate, sweeps.second), pick(sweeps.last, sweeps.first)
     foot_s = np.where(reverse, sweeps.first_s[row], sweeps.last_s[row]) % ring.perimeter
-    segment = (np.searchsorted(ring.cumulative, foot_s, side="right") - 1).clip(0, n - 1)
+    segment = ring.edge_at(foot_s)
     at_start = foot_s - ring.cumulative[segment] <= tol
     at_end = ring.cumulative[segment + 1] - foot_s <= tol
     first = np.where(ccw, segment + 1 + at_end, segment - at_start) % n

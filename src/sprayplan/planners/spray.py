@@ -62,7 +62,16 @@ from ..geometry.sweep import SweepFrame, even_counts, even_covering_lines, front
 from ..vehicle.flight import Vehicle, flight_time, flight_times, least_flight_time
 from .base import PlanRequest, Route, register
 from .cells import ARC_TOLERANCE_M, plan_general
-from .common import TIME_TOLERANCE, Pass, objective_option, passes, pick_route, spacing_share, sweep_variants
+from .common import (
+    TIME_TOLERANCE,
+    Pass,
+    objective_option,
+    passes,
+    pick_route,
+    pickable,
+    spacing_share,
+    sweep_variants,
+)
 from .contours import ContourRoutes, contour_routes
 from .paper import ShortestFrontierRoute
 
@@ -645,9 +654,7 @@ def plan_spray(request: PlanRequest) -> Route:
             )
             allowed = timed.lengths <= longest
             if allowed.any():
-                near = allowed
-                if objective == "time":  # only routes this close to the fastest can be picked
-                    near = allowed & (timed.times <= timed.times[allowed].min() * (1.0 + TIME_TOLERANCE))
+                near = allowed & pickable(timed.times, timed.times[allowed].min(), objective)
                 for k in np.flatnonzero(near).tolist():
                     candidates.append((float(timed.times[k]), float(timed.lengths[k]), (timed, k, plane)))
         elif ring_wanted:
@@ -750,9 +757,7 @@ def _contour_candidates(
     owner = np.repeat(np.arange(len(contours.size)), contours.size)
     real = apply_points(plane.from_plane, contours.points)
     times, lengths = flight_times(real, owner, request.vehicle, request.altitude)
-    near = times <= min(times.min(), fastest) * (1.0 + TIME_TOLERANCE)
-    if objective == "length":
-        near = np.ones(len(times), bool)
+    near = pickable(times, min(times.min(), fastest), objective)
     return [(float(times[k]), float(lengths[k]), (contours, k, plane)) for k in np.flatnonzero(near).tolist()]
 
 
