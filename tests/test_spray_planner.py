@@ -310,7 +310,7 @@ def test_ring_designs_stay_inside_cover_and_are_never_longer_than_paper(design, 
         assert figures.path_length_m <= paper.path_length_m * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("design", ["contour", "best"])
+@pytest.mark.parametrize("design", ["ring", "contour", "best"])
 @settings(max_examples=20)
 @given(case=fields_and_radii(max_lines=30))
 def test_the_shortest_objective_stays_inside_covers_and_is_never_longer(design, case):
@@ -368,6 +368,26 @@ def test_a_split_frontier_steps_in_square_on_and_its_open_rings_wet_as_much(monk
     assert evaluate(opened).path_length_m <= evaluate(fastest).path_length_m
 
 
+@pytest.mark.parametrize("design", ["ring", "best"])
+def test_a_small_interior_is_wetted_by_a_spike_from_the_split_headland_ring(design):
+    # an equilateral field whose M' is a little deeper than r: M'' is a triangle of inradius
+    # rho. From the middle of an edge of M', a leg 3 rho long towards the centre wets it all
+    # (its far corner, 3 rho further in than its near side, is then r from the leg's end), so
+    # the shortest route is the frontier and that leg there and back: P' + 6 rho, where the
+    # headland ring and a line over M'' fly a footprint's width more, twice
+    radius, rho = 5.0, 0.2
+    side = 2.0 * math.sqrt(3.0) * (2.0 * radius + rho)
+    triangle = Polygon([(0, 0), (side, 0), (side / 2, side * math.sqrt(3.0) / 2)])
+    frontier = erode(triangle, radius).exterior.length
+    plan = sprayplan.plan(triangle, radius=radius, spacing=2 * radius, design=design, objective="length")
+    assert plan.details["spike"] and plan.details["split_frontier"] and plan.details["rings"] == 1
+    assert evaluate(plan).path_length_m == pytest.approx(frontier + 6.0 * rho, abs=0.02)
+    assert evaluate(plan).coverage_reachable >= 0.9999
+    assert excursion(plan.waypoints, erode(triangle, radius)) <= 1e-9
+    fastest = sprayplan.plan(triangle, radius=radius, spacing=2 * radius, design=design)
+    assert evaluate(fastest).path_length_m > frontier + 2.0 * radius
+
+
 def test_an_inner_ring_whose_band_alone_wets_ground_is_not_left_open():
     from sprayplan.geometry.ring import Ring
     from sprayplan.planners import contours
@@ -381,7 +401,7 @@ def test_an_inner_ring_whose_band_alone_wets_ground_is_not_left_open():
     cut = np.array([30.0, 0.0])
     feet = [contours._foot(rings[1], cut)]
     m2 = m1 + np.array([[radius, radius], [-radius, radius], [-radius, -radius], [radius, -radius]])
-    assert contours._widest_openings(rings, feet, cut, m2, radius) == {True: 0.0, False: 0.0}
+    assert contours._widest_openings(rings, feet, cut, shapely.Polygon(m2), radius) == {True: 0.0, False: 0.0}
 
 
 def test_an_unknown_objective_is_refused(rectangle):

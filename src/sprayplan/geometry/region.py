@@ -26,6 +26,16 @@ OVERLAY_GRID_M = 1e-6
 point (OverlayNG with a fixed precision model is robust by construction)."""
 
 
+def overlay(operation, a, b):
+    """``operation(a, b)`` (a shapely set operation, element-wise on arrays) in floating
+    point, or snap-rounded on the :data:`OVERLAY_GRID_M` grid where GEOS cannot node the
+    inputs in floating point."""
+    try:
+        return operation(a, b)
+    except shapely.errors.GEOSException:
+        return operation(a, b, grid_size=OVERLAY_GRID_M)
+
+
 def polygons_of(geometry: BaseGeometry) -> list[Polygon]:
     """The polygons of a Polygon or MultiPolygon (empty parts dropped)."""
     return [g for g in getattr(geometry, "geoms", [geometry]) if isinstance(g, Polygon) and not g.is_empty]

@@ -49,7 +49,7 @@ from ..geometry.decompose import monotone_cells, monotone_directions
 from ..geometry.footprint import GroundFootprint, apply, apply_points
 from ..geometry.paths import ShortestPaths
 from ..geometry.polyline import PathBuilder, path_length
-from ..geometry.region import OVERLAY_GRID_M, erode, polygons_of
+from ..geometry.region import erode, overlay, polygons_of
 from ..geometry.ring import Ring
 from ..geometry.sweep import SweepFrame, even_counts, even_offsets
 from ..geometry.tour import Variant, order_tasks
@@ -86,10 +86,7 @@ def regions(
     if not target.equals(field):
         # GEOS simplifies what it erodes by up to 1 % of r, so the two erosions may differ
         # by millimetres: where the sprayer may be on must lie where the vehicle may fly
-        try:
-            inside = shapely.intersection(spray, free)
-        except shapely.errors.GEOSException:  # GEOS cannot node them in floating point
-            inside = shapely.intersection(spray, free, grid_size=OVERLAY_GRID_M)
+        inside = overlay(shapely.intersection, spray, free)
         spray = shapely.union_all(polygons_of(inside))
     return Regions(free, spray, erode(spray, spacing / 2.0), radius, spacing)
 
@@ -128,10 +125,7 @@ def strip_segments(
     uv_cell = shapely.transform(cell, frame.to_frame)
     offsets, strips = _strips(uv_cell, spacing)
     lo, hi = [], []
-    try:
-        pieces = shapely.intersection(uv_cell, strips)
-    except shapely.errors.GEOSException:  # GEOS cannot node this rotated cell in floating point
-        pieces = shapely.intersection(uv_cell, strips, grid_size=OVERLAY_GRID_M)
+    pieces = overlay(shapely.intersection, uv_cell, strips)
     for c, piece in zip(offsets, pieces, strict=True):
         points = shapely.get_coordinates(piece)
         if len(points) == 0:

@@ -22,13 +22,20 @@ inner ring open at the cut, entering it ahead of its point nearest the cut and l
 as far behind, on a diagonal from the last, as far as the excursion still wets all of
 ``M''`` that the closed rings wet (measured on the buffers' polygons, the opening found by
 bisection): where the rings' far sides or the diagonals wet what the left-out arcs did
-(a field not much wider than its rings), that saves most of the steps in.
+(a field not much wider than its rings), that saves most of the steps in. What the rings
+leave is wetted by the lines, or by a *spike*: one straight leg towards the middle of what
+is left, as short as wets it all (a bisection on its length, measured the same way), and
+straight back to the cut; where what is left lies within a footprint's width of one line,
+that costs less than lines, their joins and the way back from the last. Split, the headland
+ring alone (no inner ring) is cut at its point nearest the middle of ``M''``: on a field
+little deeper than ``2 r`` the frontier and a short spike are the whole route.
 
 ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the *contour* design.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -36,8 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ..geometry.calipers import min_width_edge
 from ..geometry.polyline import cyclic_next, cyclic_previous, drop_zero_segments, signed_area
-from ..geometry.region import convex_offset
+from ..geometry.region import convex_offset, overlay
 from ..geometry.ring import Ring
 from ..geometry.sweep import even_covering_lines
 from ..vehicle.flight import Vehicle, flight_times
@@ -122,36 +130,163 @@ OPENING_SLACK = 1e-6
 measure it are polygons within 0.1 % of ``r`` of the discs)."""
 
 
-def _split_blocks(
+SPIKE_SEARCH_STEPS = 12
+"""Halvings of the search for the shortest spike (its resolution: 1/4096 of the longest)."""
+
+
+def _splits(
     rings: list[Ring], here: np.ndarray, last: np.ndarray, m2: np.ndarray, radius: float
+) -> list[dict[bool, tuple]]:
+    """The frontier split for the inner rings (:func:`_split_blocks`); without inner rings,
+    split at each of :func:`_headland_cuts`."""
+    inner = shapely.Polygon(m2) if len(m2) >= 3 else shapely.Polygon()
+    if len(rings) > 1:
+        following = cyclic_next(last)
+        k = int(np.argmax(np.hypot(*(following - last).T)))
+        cuts = [rings[0].nearest(0.5 * (last[k] + following[k]))]
+    else:
+        cuts = _headland_cuts(rings[0], inner, radius)
+    return [_split_blocks(rings, here, cut, inner, radius) for cut in cuts]
+
+
+def _headland_cuts(front: Ring, inner: shapely.Geometry, radius: float) -> list[tuple[float, np.ndarray]]:
+    """Where to split the headland ring ``front`` when no inner ring fits (arc lengths and
+    points): its point nearest the middle of ``M''`` (``inner``), and the two ends of the
+    line through that middle along ``M''``'s length (across its thinnest width), where a
+    spike or one line over a long ``M''`` starts."""
+    middle = _middle(inner, front.vertices)
+    cuts = [front.nearest(middle)]
+    hull = shapely.convex_hull(inner)
+    if isinstance(hull, shapely.Polygon) and hull.area > 0.0:
+        ring = np.asarray(shapely.orient_polygons(hull).exterior.coords)[:-1]
+        edge, _ = min_width_edge(ring)
+        along = cyclic_next(ring)[edge] - ring[edge]
+        reach = 2.0 * float(np.ptp(front.vertices, axis=0).max()) / float(np.hypot(*along))
+        chord = shapely.intersection(
+            shapely.Polygon(front.vertices),
+            shapely.linestrings([middle - reach * along, middle + reach * along]),
+        )
+        ends = shapely.get_coordinates(chord)
+        if len(ends):
+            order = (ends - middle) @ along
+            cuts += [front.nearest(ends[np.argmin(order)]), front.nearest(ends[np.argmax(order)])]
+    unique: list[tuple[float, np.ndarray]] = []
+    for s_cut, cut in cuts:
+        if all(np.hypot(*(cut - other)) > 1e-6 * radius for _, other in unique):
+            unique.append((s_cut, cut))
+    return unique
+
+
+def _split_blocks(
+    rings: list[Ring],
+    here: np.ndarray,
+    cut: tuple[float, np.ndarray],
+    inner_m2: shapely.Geometry,
+    radius: float,
 ) -> dict[bool, tuple]:
     """The rings with the frontier ``rings[0]`` flown in two parts: from its point nearest
-    ``here`` to a cut, the inner rings from there, and from the cut round to the first point
-    again. The cut is the frontier point nearest the middle of the innermost ring ``last``'s
-    longest edge, so that the way in and the way back out cross the rings' edges, not their
-    corners (a step between corners is ``1 / sin(a / 2)`` times longer); the inner rings
-    are left open there as far as :func:`_widest_openings` finds, each entered diagonally
-    from the last (:func:`_opened_excursion`). For both directions (``ccw`` keys):
-    ``(head, on)``, ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags
-    as :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it
-    would wet its strip twice)."""
+    ``here`` to the ``cut`` (its arc length and point), the inner rings from there, and from
+    the cut round to the first point again. With inner rings the cut is the frontier point
+    nearest the middle of the innermost ring's longest edge, so that the way in and the way
+    back out cross the rings' edges, not their corners (a step between corners is
+    ``1 / sin(a / 2)`` times longer); the inner rings are left open there as far as
+    :func:`_widest_openings` finds, each entered diagonally from the last
+    (:func:`_opened_excursion`). For both directions (``ccw`` keys): ``(head, on)``,
+    ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags as
+    :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it would
+    wet its strip twice), and the tip of the spike that wets what the excursion leaves of
+    ``M''`` (the convex polygon ``inner_m2``; :func:`_spike_tip`, ``None`` where none does)."""
     front = rings[0]
-    following = cyclic_next(last)
-    k = int(np.argmax(np.hypot(*(following - last).T)))
-    s_cut, cut = front.nearest(0.5 * (last[k] + following[k]))
+    s_cut, cut = cut
     s_in, entry = front.nearest(here)
     feet = [_foot(ring, cut) for ring in rings[1:]]
-    openings = _widest_openings(rings, feet, cut, m2, radius)
+    openings = _widest_openings(rings, feet, cut, inner_m2, radius)
+    field = shapely.Polygon(front.vertices)
     split = {}
     for ccw in (True, False):
         head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
         tail = np.vstack([cut, front.walk(s_cut, s_in, ccw), entry])
-        inner = _opened_excursion(rings, feet, cut, openings[ccw], ccw)[1:]
+        excursion = _opened_excursion(rings, feet, cut, openings[ccw], ccw)
+        left = _dry_part(inner_m2, excursion, radius)
+        tip = _spike_tip(left, excursion[-1], field, radius, OPENING_SLACK * inner_m2.area)
+        inner = excursion[1:]
         on_head = np.ones(len(head), bool)  # on the way in to the first ring too
-        on_inner = np.append(np.ones(len(inner) - 1, bool), False)
+        on_inner = np.ones(len(inner), bool)
+        if len(inner):
+            on_inner[-1] = False
+        else:
+            on_head[-1] = False
         on_tail = np.append(np.ones(len(tail) - 1, bool), False)
-        split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail))
+        split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail), tip)
     return split
+
+
+def _middle(region: shapely.Geometry, fallback: np.ndarray) -> np.ndarray:
+    """The centre (m) of ``region``'s smallest enclosing circle, or of ``fallback``'s
+    points when the region is empty."""
+    if region.is_empty:
+        return np.mean(fallback, axis=0)
+    return np.asarray(shapely.centroid(shapely.minimum_bounding_circle(region)).coords[0])
+
+
+def _dry_part(inner: shapely.Geometry, path: np.ndarray, radius: float) -> shapely.Geometry:
+    """What of ``inner`` the footprint of ``radius`` (m) leaves dry along ``path`` (its
+    buffer's polygon, inside the true one)."""
+    if len(path) < 2:
+        return inner
+    return overlay(shapely.difference, inner, shapely.buffer(shapely.linestrings(path), radius))
+
+
+def _width(region: shapely.Geometry) -> float:
+    """The least width (m) of ``region``: its convex hull's, across the hull's thinnest edge."""
+    hull = shapely.convex_hull(region)
+    if not isinstance(hull, shapely.Polygon) or hull.area <= 0.0:
+        return 0.0
+    return min_width_edge(np.asarray(shapely.orient_polygons(hull).exterior.coords)[:-1])[1]
+
+
+def _spike_tip(
+    left: shapely.Geometry, origin: np.ndarray, field: shapely.Geometry, radius: float, allowed: float
+) -> np.ndarray | None:
+    """The end of the shortest straight leg found from ``origin`` towards the middle of
+    ``left`` whose footprint of ``radius`` (m) wets all of ``left`` but ``allowed`` m², the
+    leg inside the convex ``field`` (``M'``); ``None`` when nothing is left to wet or no leg
+    that way wets it all. The leg is flown there and back: where what is left lies within a
+    footprint's width of one line from ``origin`` it costs twice its length, where lines
+    cost the joins between them and the way back from the last. A bisection on its length."""
+    if left.is_empty or left.area <= allowed or _width(left) > 2.0 * radius * (1.0 + 1e-9):
+        return None  # no one leg's footprint, 2 r wide, spans it
+    aim = _middle(left, origin[None])
+    towards = aim - origin
+    span = float(np.hypot(*towards))
+    if span <= 1e-9 * radius:
+        return None
+    u = towards / span
+    far = shapely.get_coordinates(shapely.intersection(field, shapely.linestrings([origin, aim + span * u])))
+    longest = float(np.max((far - origin) @ u)) if len(far) else 0.0
+
+    def wets(length: float) -> bool:
+        leg = shapely.linestrings([origin, origin + max(length, 1e-9 * radius) * u])
+        return bool(overlay(shapely.difference, left, shapely.buffer(leg, radius)).area <= allowed)
+
+    if longest <= 0.0 or not wets(longest):
+        return None
+    lo, hi = 0.0, longest
+    for _ in range(SPIKE_SEARCH_STEPS):
+        middle = 0.5 * (lo + hi)
+        lo, hi = (lo, middle) if wets(middle) else (middle, hi)
+    return origin + hi * u
+
+
+def _sprayed_onwards(head_on: np.ndarray, inner_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The split route's flags with the step on from the excursion's last point sprayed
+    (onto a spike, where it is dry onto lines)."""
+    head_on, inner_on = head_on.copy(), inner_on.copy()
+    if len(inner_on):
+        inner_on[-1] = True
+    else:
+        head_on[-1] = True
+    return head_on, inner_on
 
 
 def _opened_excursion(
@@ -184,29 +319,26 @@ def _widest_openings(
     rings: list[Ring],
     feet: list[tuple[float, float]],
     cut: np.ndarray,
-    m2: np.ndarray,
+    inner: shapely.Geometry,
     radius: float,
 ) -> dict[bool, float]:
     """For each direction (``ccw`` keys), the widest opening (m, see
     :func:`_opened_excursion`) found whose excursion still wets all of ``M''`` (the convex
-    ``m2``) that the unopened one wets, up to :data:`OPENING_SLACK`; each ring is open at
+    polygon ``inner``) that the unopened one wets, up to :data:`OPENING_SLACK`; each ring is open at
     most within its own edge at the cut. A bisection, after a test of its finest opening
     (most rings wet ground beyond them that nothing else wets); the other way round tried
     first at the opening found one way (the two excursions are near mirror images)."""
-    inner = shapely.Polygon(m2) if len(m2) >= 3 else shapely.Polygon()
-    if inner.area <= 0.0:
+    if inner.area <= 0.0 or not feet:
         return {True: 0.0, False: 0.0}
 
     def dry(opening: float, ccw: bool) -> shapely.Geometry:
-        excursion = _opened_excursion(rings, feet, cut, opening, ccw)
-        swept = shapely.buffer(shapely.linestrings(excursion), radius)
-        return shapely.difference(inner, swept)
+        return _dry_part(inner, _opened_excursion(rings, feet, cut, opening, ccw), radius)
 
     closed = dry(0.0, True)  # what the lines wet, and slivers the buffers' polygons leave
     allowed = OPENING_SLACK * inner.area
 
     def wets(opening: float, ccw: bool) -> bool:
-        return bool(shapely.difference(dry(opening, ccw), closed).area <= allowed)
+        return bool(overlay(shapely.difference, dry(opening, ccw), closed).area <= allowed)
 
     room = max(room for _, room in feet)
     least = room * 0.5**OPENING_SEARCH_STEPS  # the bisection's resolution
@@ -278,11 +410,14 @@ def contour_routes(
     left out; ``design`` keeps the ``hybrid`` counts, the ``contour`` one, or both (``best``).
     ``split_frontier`` adds the routes that split the frontier ring and leave the inner rings
     open (shorter, but the calibrated ArduCopter model flies them slower: more of their
-    turns need a hold)."""
+    turns need a hold), those that wet what the rings leave by a spike instead of lines,
+    and, for ``ring`` and ``best``, those that split the headland ring alone (no inner ring)."""
     every = inner_rings(m1, radius, spacing)
     hybrid = {k for k in HYBRID_RINGS if k < len(every)} if design in ("hybrid", "best") else set()
     contour = {len(every)} if design in ("contour", "best") else set()
     counts = sorted((hybrid | contour) - {0})
+    if split_frontier and design in ("ring", "best"):
+        counts = [0, *counts]  # the headland ring alone, split for what it leaves
     if sum(len(r) for r in every) > MAX_RING_POINTS:
         counts = [k for k in counts if k in HYBRID_RINGS]
     if counts and math.isfinite(budget):
@@ -295,28 +430,37 @@ def contour_routes(
     pieces, flags, details = [], [], []
     for k in counts:
         rings = [Ring(m1), *(Ring(r) for r in every[:k])]
-        last = every[k - 1]
+        last = every[k - 1] if k else m1
         place = convex_offset(last, spacing / 2.0)
         chosen = rank(place, angles) if len(place) >= 3 else angles[:1]
         sweeps = [(angle, _lines(last, radius, spacing, angle)) for angle in chosen]
         sweeps = [(a, found) for a, found in sweeps if found is not None] or [(None, None)]
         inward = _ring_blocks(rings, start[0])
-        frontier_split = (
-            _split_blocks(rings, start[0], last, convex_offset(m1, radius), radius) if split_frontier else {}
-        )
+        splits = _splits(rings, start[0], last, convex_offset(m1, radius), radius) if split_frontier else []
         outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
-        for angle, found in sweeps:
-            variants = list(sweep_variants()) if found is not None else [(False, True)]
+        tips = [blocks[ccw][3] for blocks in splits for ccw in (True, False)]
+        spikes = [(None, "spike")] if any(tip is not None for tip in tips) else []
+        for angle, found in [*sweeps, *spikes]:
+            spike = found == "spike"
+            variants = list(sweep_variants()) if found is not None and not spike else [(False, True)]
             for reverse, first_forward in variants:
-                lines = [] if found is None else passes(*found, reverse, first_forward)
+                lines = [] if found is None or spike else passes(*found, reverse, first_forward)
                 ends = np.array([p for line in lines for p in (line.entry, line.exit)]).reshape(-1, 2)
                 on_lines = np.arange(len(ends)) < len(ends) - 1  # lines and joins; off the last
-                for first_rings, split in layouts:
-                    for ccw in (True, False):
+                for first_rings, split in layouts if not spike else [(True, True)]:
+                    if k == 0 and not split:
+                        continue  # the ring design's own routes
+                    for ccw, blocks in itertools.product((True, False), splits if split else [None]):
                         if split:
-                            (head, head_on), (block, on), (tail, tail_on) = frontier_split[ccw]
+                            (head, head_on), (block, on), (tail, tail_on), tip = blocks[ccw]
+                            on_ends = on_lines
+                            if spike:
+                                if tip is None:
+                                    continue
+                                ends, on_ends = tip[None], np.array([False])  # dry back to the cut
+                                head_on, on = _sprayed_onwards(head_on, on)
                             route = [start, head, block, ends, tail, end]
-                            sprayed = [[False], head_on, on, on_lines, tail_on, [False]]
+                            sprayed = [[False], head_on, on, on_ends, tail_on, [False]]
                         elif first_rings:
                             block, on = inward[ccw]
                             route, sprayed = [start, block, ends, end], [[False], on, on_lines, [False]]
@@ -334,9 +478,10 @@ def contour_routes(
                                 "lines": len(lines),
                                 "direction": angle,
                                 "rings": k + 1,
-                                "design": "contour" if k == len(every) else "hybrid",
+                                "design": "ring" if k == 0 else "contour" if k == len(every) else "hybrid",
                                 "ring_first": first_rings,
                                 "split_frontier": split,
+                                "spike": spike,
                             }
                         )
     size = np.array([len(p) for p in pieces])

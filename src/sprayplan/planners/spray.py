@@ -24,6 +24,8 @@ landing legs included (the shortest of those within 1 % of the fastest; with
 ``objective="length"`` the shortest): every line direction parallel to an edge of ``M'``
 or ``M''``, the four ways through the lines, both ring directions, and ring first or last;
 the ring is entered where it costs least on the way from the previous point to the next.
+By length the ring is also split (:mod:`.contours`): flown to a cut, out to the lines or
+a spike over ``M''`` and back there, then on round.
 
 ``completion="dry-walk"`` is the alternative design, kept for measurement: the paper's
 sweep (lines ``2 r`` apart over ``M'``, joined along the frontier), then only the stretches of
@@ -667,10 +669,19 @@ def plan_spray(request: PlanRequest) -> Route:
                 candidates.append(
                     (cost, path_length(real), (real, spray, altitudes, details, plane, len(detours)))
                 )
-        if design == "best":
+        if design == "best" or (ring_wanted and objective == "length"):  # the ring split, too
             fastest = min((c[0] for c in candidates), default=math.inf)
             candidates += _contour_candidates(
-                request, regions, plane, angles, s, e, max_spacing, fastest, design, objective
+                request,
+                regions,
+                plane,
+                angles,
+                s,
+                e,
+                max_spacing,
+                fastest,
+                design if design == "best" else "ring",
+                objective,
             )
         if frontier is not None:
             candidates = [c for c in candidates if c[1] <= longest]
