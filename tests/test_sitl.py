@@ -345,6 +345,21 @@ def test_the_shortest_route_with_open_rings_is_flown_inside_and_complete(tmp_pat
     assert_flown_inside_and_complete(telemetry, track, figures, plan)
 
 
+def test_the_shortest_route_with_a_spike_is_flown_inside_and_complete(tmp_path):
+    """A small triangle whose ``M''`` is a sliver: the shortest route is its headland ring,
+    split where a short spike in and back wets ``M''`` (a U-turn at the spike's tip).
+    ArduCopter flies it inside the fence and wets what the plan wets."""
+    from shapely.geometry import Polygon as ShapelyPolygon
+
+    side = 2.0 * math.sqrt(3.0) * 6.0  # inradius 6 m: M'' is a triangle of inradius 1 m at r = 2.5 m
+    triangle = ShapelyPolygon([(0.0, 0.0), (side, 0.0), (side / 2.0, side * math.sqrt(3.0) / 2.0)])
+    field = Field.from_local(triangle, ORIGIN, "small triangle")
+    plan = sprayplan.plan(field, radius=2.5, speed=2.0, objective="length", margin=TRACKING_MARGIN_M[2.0])
+    assert plan.details["spike"] and plan.details["split_frontier"]
+    telemetry, track, figures, _ = fly_and_judge(tmp_path, plan)
+    assert_flown_inside_and_complete(telemetry, track, figures, plan)
+
+
 def test_a_hectare_is_flown_in_sorties_one_after_another(tmp_path):
     field = Field.from_local(box(0, 0, 100, 100), ORIGIN, "hectare")
     plan = sprayplan.plan(

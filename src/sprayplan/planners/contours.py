@@ -22,13 +22,13 @@ inner ring open at the cut, entering it ahead of its point nearest the cut and l
 as far behind, on a diagonal from the last, as far as the excursion still wets all of
 ``M''`` that the closed rings wet (measured on the buffers' polygons, the opening found by
 bisection): where the rings' far sides or the diagonals wet what the left-out arcs did
-(a field not much wider than its rings), that saves most of the steps in. What the rings
-leave is wetted by the lines, or by a *spike*: one straight leg towards the middle of what
-is left, as short as wets it all (a bisection on its length, measured the same way), and
-straight back to the cut; where what is left lies within a footprint's width of one line,
-that costs less than lines, their joins and the way back from the last. Split, the headland
-ring alone (no inner ring) is cut at its point nearest the middle of ``M''``: on a field
-little deeper than ``2 r`` the frontier and a short spike are the whole route.
+(a field not much wider than its rings), that saves most of the steps in. Split, the
+headland ring alone (no inner ring) is cut at its point nearest the middle of ``M''`` or at
+either end of ``M''``'s length, for the lines, or for a *spike*: one straight leg from the
+cut towards the middle of ``M''``, as short as its footprint wets all of ``M''`` (exactly,
+see :func:`_spike_tip`), and straight back. Where ``M''`` lies within a footprint's width of
+one line from the cut (a field little deeper than ``2 r``) the frontier and the spike are
+the whole route, where lines would cost their joins and the way back from the last.
 
 ``k`` inner rings then lines is the *hybrid*; as many rings as fit, the *contour* design.
 """
@@ -130,10 +130,6 @@ OPENING_SLACK = 1e-6
 measure it are polygons within 0.1 % of ``r`` of the discs)."""
 
 
-SPIKE_SEARCH_STEPS = 12
-"""Halvings of the search for the shortest spike (its resolution: 1/4096 of the longest)."""
-
-
 def _splits(
     rings: list[Ring], here: np.ndarray, last: np.ndarray, m2: np.ndarray, radius: float
 ) -> list[dict[bool, tuple]]:
@@ -194,22 +190,20 @@ def _split_blocks(
     (:func:`_opened_excursion`). For both directions (``ccw`` keys): ``(head, on)``,
     ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags as
     :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it would
-    wet its strip twice), and the tip of the spike that wets what the excursion leaves of
-    ``M''`` (the convex polygon ``inner_m2``; :func:`_spike_tip`, ``None`` where none does)."""
+    wet its strip twice), and, without inner rings, the tip of the spike from the cut that
+    wets ``M''`` (the convex polygon ``inner_m2``; :func:`_spike_tip`, ``None`` where none
+    does)."""
     front = rings[0]
     s_cut, cut = cut
     s_in, entry = front.nearest(here)
     feet = [_foot(ring, cut) for ring in rings[1:]]
     openings = _widest_openings(rings, feet, cut, inner_m2, radius)
-    field = shapely.Polygon(front.vertices)
+    tip = _spike_tip(inner_m2, cut, shapely.Polygon(front.vertices), radius) if len(rings) == 1 else None
     split = {}
     for ccw in (True, False):
         head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
         tail = np.vstack([cut, front.walk(s_cut, s_in, ccw), entry])
-        excursion = _opened_excursion(rings, feet, cut, openings[ccw], ccw)
-        left = _dry_part(inner_m2, excursion, radius)
-        tip = _spike_tip(left, excursion[-1], field, radius, OPENING_SLACK * inner_m2.area)
-        inner = excursion[1:]
+        inner = _opened_excursion(rings, feet, cut, openings[ccw], ccw)[1:]
         on_head = np.ones(len(head), bool)  # on the way in to the first ring too
         on_inner = np.ones(len(inner), bool)
         if len(inner):
@@ -229,53 +223,34 @@ def _middle(region: shapely.Geometry, fallback: np.ndarray) -> np.ndarray:
     return np.asarray(shapely.centroid(shapely.minimum_bounding_circle(region)).coords[0])
 
 
-def _dry_part(inner: shapely.Geometry, path: np.ndarray, radius: float) -> shapely.Geometry:
-    """What of ``inner`` the footprint of ``radius`` (m) leaves dry along ``path`` (its
-    buffer's polygon, inside the true one)."""
-    if len(path) < 2:
-        return inner
-    return overlay(shapely.difference, inner, shapely.buffer(shapely.linestrings(path), radius))
-
-
-def _width(region: shapely.Geometry) -> float:
-    """The least width (m) of ``region``: its convex hull's, across the hull's thinnest edge."""
-    hull = shapely.convex_hull(region)
-    if not isinstance(hull, shapely.Polygon) or hull.area <= 0.0:
-        return 0.0
-    return min_width_edge(np.asarray(shapely.orient_polygons(hull).exterior.coords)[:-1])[1]
-
-
 def _spike_tip(
-    left: shapely.Geometry, origin: np.ndarray, field: shapely.Geometry, radius: float, allowed: float
+    inner: shapely.Geometry, origin: np.ndarray, field: shapely.Geometry, radius: float
 ) -> np.ndarray | None:
-    """The end of the shortest straight leg found from ``origin`` towards the middle of
-    ``left`` whose footprint of ``radius`` (m) wets all of ``left`` but ``allowed`` m², the
-    leg inside the convex ``field`` (``M'``); ``None`` when nothing is left to wet or no leg
-    that way wets it all. The leg is flown there and back: where what is left lies within a
-    footprint's width of one line from ``origin`` it costs twice its length, where lines
-    cost the joins between them and the way back from the last. A bisection on its length."""
-    if left.is_empty or left.area <= allowed or _width(left) > 2.0 * radius * (1.0 + 1e-9):
-        return None  # no one leg's footprint, 2 r wide, spans it
-    aim = _middle(left, origin[None])
-    towards = aim - origin
+    """The end of the shortest straight leg from ``origin`` towards the middle of the convex
+    ``inner`` (``M''``) whose footprint of ``radius`` (m) wets all of it, the leg inside the
+    convex ``field`` (``M'``); ``None`` where no leg that way does (or none is needed).
+
+    The footprint swept along a leg is a stadium, a convex set: it holds the polygon when it
+    holds the polygon's vertices. A vertex at ``p`` along the leg's direction and ``d``
+    across it is held when ``|d| <= r`` and the leg reaches ``p - sqrt(r^2 - d^2)`` (or, at
+    ``p < 0``, behind ``origin``, when it lies within ``r`` of ``origin``), so the shortest
+    leg is the longest of those reaches: exact, for the true disc."""
+    if inner.is_empty or inner.area <= 0.0:
+        return None
+    towards = _middle(inner, origin[None]) - origin
     span = float(np.hypot(*towards))
     if span <= 1e-9 * radius:
         return None
     u = towards / span
-    far = shapely.get_coordinates(shapely.intersection(field, shapely.linestrings([origin, aim + span * u])))
-    longest = float(np.max((far - origin) @ u)) if len(far) else 0.0
-
-    def wets(length: float) -> bool:
-        leg = shapely.linestrings([origin, origin + max(length, 1e-9 * radius) * u])
-        return bool(overlay(shapely.difference, left, shapely.buffer(leg, radius)).area <= allowed)
-
-    if longest <= 0.0 or not wets(longest):
+    rel = shapely.get_coordinates(shapely.get_exterior_ring(inner)) - origin
+    along, across = rel @ u, rel @ np.array([-u[1], u[0]])
+    if np.any(np.abs(across) > radius) or np.any((along < 0.0) & (np.hypot(along, across) > radius)):
+        return None  # wider than the footprint, or behind the leg's start beyond its reach
+    length = float(np.max(along - np.sqrt(np.maximum(radius * radius - across * across, 0.0))))
+    tip = origin + length * u
+    if length <= 1e-9 * radius or field.distance(shapely.Point(tip)) > 1e-9 * radius:
         return None
-    lo, hi = 0.0, longest
-    for _ in range(SPIKE_SEARCH_STEPS):
-        middle = 0.5 * (lo + hi)
-        lo, hi = (lo, middle) if wets(middle) else (middle, hi)
-    return origin + hi * u
+    return tip
 
 
 def _sprayed_onwards(head_on: np.ndarray, inner_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -332,7 +307,8 @@ def _widest_openings(
         return {True: 0.0, False: 0.0}
 
     def dry(opening: float, ccw: bool) -> shapely.Geometry:
-        return _dry_part(inner, _opened_excursion(rings, feet, cut, opening, ccw), radius)
+        excursion = _opened_excursion(rings, feet, cut, opening, ccw)
+        return overlay(shapely.difference, inner, shapely.buffer(shapely.linestrings(excursion), radius))
 
     closed = dry(0.0, True)  # what the lines wet, and slivers the buffers' polygons leave
     allowed = OPENING_SLACK * inner.area
@@ -410,8 +386,8 @@ def contour_routes(
     left out; ``design`` keeps the ``hybrid`` counts, the ``contour`` one, or both (``best``).
     ``split_frontier`` adds the routes that split the frontier ring and leave the inner rings
     open (shorter, but the calibrated ArduCopter model flies them slower: more of their
-    turns need a hold), those that wet what the rings leave by a spike instead of lines,
-    and, for ``ring`` and ``best``, those that split the headland ring alone (no inner ring)."""
+    turns need a hold), and, for ``ring`` and ``best``, those that split the headland ring
+    alone (no inner ring), for the lines or a spike."""
     every = inner_rings(m1, radius, spacing)
     hybrid = {k for k in HYBRID_RINGS if k < len(every)} if design in ("hybrid", "best") else set()
     contour = {len(every)} if design in ("contour", "best") else set()
@@ -435,7 +411,7 @@ def contour_routes(
         chosen = rank(place, angles) if len(place) >= 3 else angles[:1]
         sweeps = [(angle, _lines(last, radius, spacing, angle)) for angle in chosen]
         sweeps = [(a, found) for a, found in sweeps if found is not None] or [(None, None)]
-        inward = _ring_blocks(rings, start[0])
+        inward = _ring_blocks(rings, start[0]) if k else {}  # the headland ring alone: split only
         splits = _splits(rings, start[0], last, convex_offset(m1, radius), radius) if split_frontier else []
         outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
         tips = [blocks[ccw][3] for blocks in splits for ccw in (True, False)]
@@ -484,5 +460,7 @@ def contour_routes(
                                 "spike": spike,
                             }
                         )
+    if not pieces:
+        return None
     size = np.array([len(p) for p in pieces])
     return ContourRoutes(np.concatenate(pieces), np.concatenate(flags), np.cumsum(size) - size, size, details)
