@@ -8,6 +8,7 @@ from ..api import DEFAULT_METHOD, DENSE_VERTICES, SIMPLIFY_TOLERANCE_M, plan
 from ..core.pattern import ASABE_CV_LIMIT
 from ..errors import InputError
 from ..planners import available
+from ..planners.common import OBJECTIVES
 from ..vehicle.flight import Vehicle
 from .common import (
     add_farm_options,
@@ -141,7 +142,7 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--objective",
-        choices=["time", "length"],
+        choices=OBJECTIVES,
         help="spray, pieces: fly the fastest route by the flight model (time, default) or the "
         "shortest (length: the paper's measure, and the liquid sprayed)",
     )

@@ -132,17 +132,22 @@ measure it are polygons within 0.1 % of ``r`` of the discs)."""
 
 def _splits(
     rings: list[Ring], here: np.ndarray, last: np.ndarray, m2: np.ndarray, radius: float
-) -> list[dict[bool, tuple]]:
+) -> list[tuple[dict[bool, tuple], np.ndarray | None]]:
     """The frontier split for the inner rings (:func:`_split_blocks`); without inner rings,
-    split at each of :func:`_headland_cuts`."""
+    split at each of :func:`_headland_cuts`, each with the tip of the spike from its cut
+    that wets ``M''`` (the convex ``m2``; :func:`_spike_tip`, ``None`` where none does or
+    there are inner rings)."""
     inner = shapely.Polygon(m2) if len(m2) >= 3 else shapely.Polygon()
     if len(rings) > 1:
         following = cyclic_next(last)
         k = int(np.argmax(np.hypot(*(following - last).T)))
-        cuts = [rings[0].nearest(0.5 * (last[k] + following[k]))]
-    else:
-        cuts = _headland_cuts(rings[0], inner, radius)
-    return [_split_blocks(rings, here, cut, inner, radius) for cut in cuts]
+        cut = rings[0].nearest(0.5 * (last[k] + following[k]))
+        return [(_split_blocks(rings, here, cut, inner, radius), None)]
+    field = shapely.Polygon(rings[0].vertices)
+    return [
+        (_split_blocks(rings, here, cut, inner, radius), _spike_tip(inner, cut[1], field, radius))
+        for cut in _headland_cuts(rings[0], inner, radius)
+    ]
 
 
 def _headland_cuts(front: Ring, inner: shapely.Geometry, radius: float) -> list[tuple[float, np.ndarray]]:
@@ -190,15 +195,12 @@ def _split_blocks(
     (:func:`_opened_excursion`). For both directions (``ccw`` keys): ``(head, on)``,
     ``(block, on)`` and ``(tail, on)``, each's points and ``sprayed`` flags as
     :func:`_ring_blocks` gives them (the way back out to the cut is dry: spraying it would
-    wet its strip twice), and, without inner rings, the tip of the spike from the cut that
-    wets ``M''`` (the convex polygon ``inner_m2``; :func:`_spike_tip`, ``None`` where none
-    does)."""
+    wet its strip twice; ``inner_m2`` is ``M''``, a polygon)."""
     front = rings[0]
     s_cut, cut = cut
     s_in, entry = front.nearest(here)
     feet = [_foot(ring, cut) for ring in rings[1:]]
     openings = _widest_openings(rings, feet, cut, inner_m2, radius)
-    tip = _spike_tip(inner_m2, cut, shapely.Polygon(front.vertices), radius) if len(rings) == 1 else None
     split = {}
     for ccw in (True, False):
         head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
@@ -211,7 +213,7 @@ def _split_blocks(
         else:
             on_head[-1] = False
         on_tail = np.append(np.ones(len(tail) - 1, bool), False)
-        split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail), tip)
+        split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail))
     return split
 
 
@@ -355,6 +357,27 @@ class ContourRoutes:
         return points, spray, altitudes, dict(self.details[k])
 
 
+def _details(
+    design: str,
+    inner: int,
+    lines: int,
+    angle: float | None,
+    ring_first: bool,
+    split: bool,
+    spike: bool = False,
+) -> dict:
+    """What a plan reports of a route with ``inner`` inner rings."""
+    return {
+        "lines": lines,
+        "direction": angle,
+        "rings": inner + 1,
+        "design": design,
+        "ring_first": ring_first,
+        "split_frontier": split,
+        "spike": spike,
+    }
+
+
 def rings_time(rings: list[np.ndarray], vehicle: Vehicle) -> np.ndarray:
     """Least flight time (s) of the first ``j + 1`` rings, for each ``j``: each flown once
     round from a vertex, on the ground (a route enters a ring anywhere, which splits an
@@ -414,29 +437,23 @@ def contour_routes(
         inward = _ring_blocks(rings, start[0]) if k else {}  # the headland ring alone: split only
         splits = _splits(rings, start[0], last, convex_offset(m1, radius), radius) if split_frontier else []
         outward: dict[tuple, dict] = {}  # by the point the lines leave off: few distinct ones
-        tips = [blocks[ccw][3] for blocks in splits for ccw in (True, False)]
-        spikes = [(None, "spike")] if any(tip is not None for tip in tips) else []
-        for angle, found in [*sweeps, *spikes]:
-            spike = found == "spike"
-            variants = list(sweep_variants()) if found is not None and not spike else [(False, True)]
-            for reverse, first_forward in variants:
-                lines = [] if found is None or spike else passes(*found, reverse, first_forward)
+
+        name = "ring" if k == 0 else "contour" if k == len(every) else "hybrid"
+        for angle, found in sweeps:
+            for reverse, first_forward in list(sweep_variants()) if found is not None else [(False, True)]:
+                lines = [] if found is None else passes(*found, reverse, first_forward)
                 ends = np.array([p for line in lines for p in (line.entry, line.exit)]).reshape(-1, 2)
                 on_lines = np.arange(len(ends)) < len(ends) - 1  # lines and joins; off the last
-                for first_rings, split in layouts if not spike else [(True, True)]:
+                for first_rings, split in layouts:
                     if k == 0 and not split:
                         continue  # the ring design's own routes
-                    for ccw, blocks in itertools.product((True, False), splits if split else [None]):
+                    for ccw, (blocks, _) in itertools.product(
+                        (True, False), splits if split else [(None, None)]
+                    ):
                         if split:
-                            (head, head_on), (block, on), (tail, tail_on), tip = blocks[ccw]
-                            on_ends = on_lines
-                            if spike:
-                                if tip is None:
-                                    continue
-                                ends, on_ends = tip[None], np.array([False])  # dry back to the cut
-                                head_on, on = _sprayed_onwards(head_on, on)
+                            (head, head_on), (block, on), (tail, tail_on) = blocks[ccw]
                             route = [start, head, block, ends, tail, end]
-                            sprayed = [[False], head_on, on, on_ends, tail_on, [False]]
+                            sprayed = [[False], head_on, on, on_lines, tail_on, [False]]
                         elif first_rings:
                             block, on = inward[ccw]
                             route, sprayed = [start, block, ends, end], [[False], on, on_lines, [False]]
@@ -449,17 +466,14 @@ def contour_routes(
                             route, sprayed = [start, ends, block, end], [[False], on_lines, on, [False]]
                         pieces.append(np.concatenate(route))
                         flags.append(np.concatenate(sprayed).astype(bool))
-                        details.append(
-                            {
-                                "lines": len(lines),
-                                "direction": angle,
-                                "rings": k + 1,
-                                "design": "ring" if k == 0 else "contour" if k == len(every) else "hybrid",
-                                "ring_first": first_rings,
-                                "split_frontier": split,
-                                "spike": spike,
-                            }
-                        )
+                        details.append(_details(name, k, len(lines), angle, first_rings, split))
+        for ccw, (blocks, tip) in itertools.product((True, False), splits):
+            if tip is not None:  # sprayed out to the spike's tip, dry back to the cut
+                (head, head_on), (block, on), (tail, tail_on) = blocks[ccw]
+                head_on, on = _sprayed_onwards(head_on, on)
+                pieces.append(np.concatenate([start, head, block, tip[None], tail, end]))
+                flags.append(np.concatenate([[False], head_on, on, [False], tail_on, [False]]).astype(bool))
+                details.append(_details(name, k, 0, None, True, True, spike=True))
     if not pieces:
         return None
     size = np.array([len(p) for p in pieces])
