@@ -38,10 +38,10 @@ import numpy as np
 import shapely
 from nonconvex_speed import RADIUS_M, fields
 from shapely.geometry import Polygon
-from spray_designs import bound, tight_bound
 
 import sprayplan
 from sprayplan.evaluate import evaluate
+from sprayplan.evaluate.bounds import area_bound, depth_bound
 from sprayplan.evaluate.figures import evaluate_path
 from sprayplan.experiments.random_polygons import paper_cases
 from sprayplan.geometry.region import erode
@@ -120,7 +120,7 @@ def paper(radius: float) -> None:
         "Fields2Cover headland": [],
     }
     for case in cases:
-        bounds = (bound(case.polygon, radius), tight_bound(case.polygon, radius))
+        bounds = (area_bound(case.polygon, radius), depth_bound(case.polygon, radius))
         ring = sprayplan.plan(case.polygon, radius=radius, spacing=2.0 * radius)
         contour = sprayplan.plan(case.polygon, radius=radius, spacing=2.0 * radius, design="contour")
         waypoints, spray = headland_plan(Polygon(case.polygon), radius, ring.waypoints[0])

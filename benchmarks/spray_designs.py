@@ -10,76 +10,38 @@ Besides the tables it draws, into ``--out`` (default benchmarks/out), the first 
 planned by paper, spray and spray with an elliptical sprinkler (spray-vs-paper-rR.png)
 and the first triangle with and without corner finishing (corner-finishing-rR.png).
 
-Lower bound (the issue's): to wet the outer edge of the band between M' and the field's
-edge, a vehicle that stays in M' must pass over every point of M's eroded frontier
-(perimeter P'); what a footprint on that frontier cannot wet is M'' = erode(M, 2r), and
-every further metre wets at most 2r of it. So a complete plan is at least
-B = P' + (area(M'') - pi r^2) / 2r long.
-
-A tighter bound B' for these convex fields, with the plan's start and end on the frontier
-(the default: the frontier's point nearest the first vertex). Let delta be a point's depth
-in M' (its distance to the frontier) and D the largest depth (the inradius of M').
-1. The path covers the frontier (length >= P') and, apart from it, runs through the inside
-   of M' in excursions that leave the frontier and come back (the ends are on it), of
-   total length L_in; no frontier point wets the inside of M'' (it lies deeper than r).
-2. A footprint centred at depth delta < r meets M'' only in the cap beyond the frontier's
-   supporting line at depth r (M' is convex), whose width is at most
-   c(delta) = 2 sqrt(2 r delta - delta^2) < 2r. A moving footprint wets new ground at most
-   at its width across the motion, so an excursion, starting with a footprint that meets
-   M'' in no area, wets at most the integral of min(2r, c(delta)) along it.
-3. The deepest point of M' needs the path within r of it, so some excursion reaches depth
-   D - r; depth changes no faster than the path runs, so on its way in and back out it
-   spends at least 2 d(delta) of length at every depth delta < b = min(r, D - r).
-So area(M'') <= 2r L_in - W with W = 2 * integral_0^b (2r - c(delta)) d(delta), and also
-L_in >= 2 (D - r): B' = P' + max((area(M'') + W) / 2r, 2 (D - r)); with D >= 2r it is
-B + 2r (W = (4 - pi) r^2).
+Lower bounds (sprayplan.evaluate.bounds, whose docstring proves them): the issue's
+B = P' + (area(M'') - pi r^2) / 2r, the tighter B' (the depth an excursion must reach and
+the band it crosses on its way) and B1, for plans whose flight off the frontier of M' is
+one connected excursion (every route the spray planner builds): the perimeter of that
+excursion's hull, by Cauchy-Crofton, at least the integral over directions of how far M''
+reaches beyond the footprint from the excursion's frontier point.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import functools
 import math
 import statistics
 import time
 from pathlib import Path
 
-import shapely
 from shapely.geometry import Polygon
 
 import sprayplan
 from sprayplan.evaluate import evaluate
+from sprayplan.evaluate.bounds import area_bound, depth_bound, one_excursion_bound
 from sprayplan.experiments.random_polygons import paper_cases
 from sprayplan.geometry.region import erode
 from sprayplan.plots.plans import draw_plan, new_figure, save_figure
 
 
-def bound(ring, radius: float) -> float:
-    polygon = Polygon(ring)
-    inner = erode(polygon, 2.0 * radius)
-    return erode(polygon, radius).exterior.length + max(0.0, inner.area - math.pi * radius**2) / (
-        2.0 * radius
-    )
-
-
-def band_waste(radius: float, depth: float) -> float:
-    """Integral (m^2) over depths 0 to ``depth`` (<= r) of 2r minus the cap's width."""
-
-    def area_under(u: float) -> float:  # integral of sqrt(r^2 - u^2) du
-        return 0.5 * (u * math.sqrt(max(radius**2 - u**2, 0.0)) + radius**2 * math.asin(u / radius))
-
-    return 2.0 * radius * depth - 2.0 * (area_under(radius) - area_under(radius - depth))
-
-
-def tight_bound(ring, radius: float) -> float:
-    """B' of the module's text (m), for a convex field with start and end on the frontier."""
-    polygon = Polygon(ring)
-    frontier, inner = erode(polygon, radius), erode(polygon, 2.0 * radius)
-    if inner.is_empty or inner.area <= 0.0:
-        return frontier.exterior.length
-    deepest = shapely.maximum_inscribed_circle(frontier, 1e-6 * radius).length
-    wasted = 2.0 * band_waste(radius, min(radius, max(deepest - radius, 0.0)))
-    return frontier.exterior.length + max((inner.area + wasted) / (2.0 * radius), 2.0 * (deepest - radius))
+@functools.cache
+def bounds_of(ring: tuple, radius: float) -> tuple[float, float, float]:
+    """B, B' and B1 of a field (m)."""
+    return area_bound(ring, radius), depth_bound(ring, radius), one_excursion_bound(ring, radius)
 
 
 def run(cases, **kwargs):
@@ -88,15 +50,8 @@ def run(cases, **kwargs):
         t0 = time.perf_counter()
         plan = sprayplan.plan(case.polygon, **kwargs)
         ms = 1000 * (time.perf_counter() - t0)
-        rows.append(
-            (
-                evaluate(plan, dose=True),
-                plan,
-                ms,
-                bound(case.polygon, plan.radius),
-                tight_bound(case.polygon, plan.radius),
-            )
-        )
+        ring = tuple(map(tuple, case.polygon))
+        rows.append((evaluate(plan, dose=True), plan, ms, *bounds_of(ring, plan.radius)))
     return rows
 
 
@@ -114,6 +69,7 @@ def summary(name, rows, paper):
         f"{length / paper[0]:.3f}",
         f"{statistics.fmean(x.path_length_m / r[3] for x, r in zip(f, rows, strict=True)):.3f}",
         f"{statistics.fmean(x.path_length_m / r[4] for x, r in zip(f, rows, strict=True)):.3f}",
+        f"{statistics.fmean(x.path_length_m / r[5] for x, r in zip(f, rows, strict=True)):.3f}",
         f"{flight:.1f}",
         f"{flight / paper[1]:.3f}",
         f"{statistics.fmean(x.coverage_reachable for x in f):.5f}",
@@ -158,10 +114,11 @@ def main() -> None:
         statistics.fmean(x[0].flight_time_s for x in paper_rows),
     )
     print(
-        "| plan | mean length (m) | / paper | / B (mean) | / B' (mean) | mean time (s) | / paper "
-        "| mean reach. cov. | worst | field cov. | worst exc. M' (m) | off-target (m²) | plan ms (median) |"
+        "| plan | mean length (m) | / paper | / B (mean) | / B' (mean) | / B1 (mean) | mean time (s) "
+        "| / paper | mean reach. cov. | worst | field cov. | worst exc. M' (m) | off-target (m²) "
+        "| plan ms (median) |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     summary("paper", paper_rows, paper)
     summary("spray at 2r (the paper's spacing)", run(cases, radius=r, altitude=h, spacing=2 * r), paper)
     summary("spray (ring design, default: effective swath)", run(cases, radius=r, altitude=h), paper)
@@ -202,8 +159,7 @@ def main() -> None:
             f"| {100 * mean('eroded_below_half_mean'):.1f} % | {mean('edge_band_relative'):.3f} "
             f"| {mean('mean_relative'):.3f} | {100 * max(x.off_target_liquid for x in d):.1f} % |"
         )
-    bounds = [bound(c.polygon, r) for c in cases]
-    tight = [tight_bound(c.polygon, r) for c in cases]
+    bounds, tight, single = zip(*(bounds_of(tuple(map(tuple, c.polygon)), r) for c in cases), strict=True)
     frontier = statistics.fmean(erode(Polygon(c.polygon), r).exterior.length for c in cases)
     gain = statistics.fmean(t / b for t, b in zip(tight, bounds, strict=True))
     target = statistics.fmean(1.15 * b / t for t, b in zip(tight, bounds, strict=True))
@@ -211,7 +167,9 @@ def main() -> None:
         f"\nlower bound on a complete plan: B mean {statistics.fmean(bounds):.1f} m = "
         f"{statistics.fmean(bounds) / paper[0]:.3f} x paper (no complete plan can be shorter): "
         f"the frontier P' {frontier:.1f} m, the interior {statistics.fmean(bounds) - frontier:.1f} m; "
-        f"B' mean {statistics.fmean(tight):.1f} m, B' / B {gain:.3f} (1.15 B = {target:.3f} B')\n"
+        f"B' mean {statistics.fmean(tight):.1f} m, B' / B {gain:.3f} (1.15 B = {target:.3f} B'); "
+        f"B1 (one excursion) mean {statistics.fmean(single):.1f} m, B1 / B "
+        f"{statistics.fmean(s / b for s, b in zip(single, bounds, strict=True)):.3f}\n"
     )
 
     b = h / r**2
