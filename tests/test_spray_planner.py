@@ -388,6 +388,27 @@ def test_a_small_interior_is_wetted_by_a_spike_from_the_split_headland_ring(desi
     assert evaluate(fastest).path_length_m > frontier + 2.0 * radius
 
 
+def test_the_shortest_route_plans_where_the_buffer_of_its_excursion_is_invalid():
+    # found by hypothesis: GEOS's buffer of this field's opened excursion (a polyline of 19
+    # points) self-intersects, and the overlay that tests an opening raised even snapped;
+    # the footprint swept segment by segment, as the judge sweeps it, is valid
+    pentagon = Polygon(
+        [
+            (259.26264980517124, -77.4965401658764),
+            (164.83691047788147, -44.41240190336998),
+            (229.00362135043102, 84.12845983412359),
+            (304.32111036972725, 12.325155660450056),
+            (312.05079485083576, 1.673547912595202),
+        ]
+    )
+    radius = 4.040625
+    shortest = sprayplan.plan(pentagon, radius=radius, spacing=2 * radius, design="best", objective="length")
+    assert excursion(shortest.waypoints, erode(pentagon, radius)) <= 1e-6
+    assert evaluate(shortest).coverage_reachable >= 0.9999
+    fastest = sprayplan.plan(pentagon, radius=radius, spacing=2 * radius, design="best")
+    assert evaluate(shortest).path_length_m <= evaluate(fastest).path_length_m
+
+
 def test_an_inner_ring_whose_band_alone_wets_ground_is_not_left_open():
     from sprayplan.geometry.ring import Ring
     from sprayplan.planners import contours

@@ -44,8 +44,9 @@ import numpy as np
 import shapely
 
 from ..geometry.calipers import min_width_edge
+from ..geometry.coverage import sprayed_region
 from ..geometry.polyline import cyclic_next, cyclic_previous, drop_zero_segments, signed_area
-from ..geometry.region import convex_offset, overlay
+from ..geometry.region import QUAD_SEGS, convex_offset, overlay
 from ..geometry.ring import Ring
 from ..geometry.sweep import even_covering_lines
 from ..vehicle.flight import Vehicle, flight_times
@@ -310,7 +311,10 @@ def _widest_openings(
 
     def dry(opening: float, ccw: bool) -> shapely.Geometry:
         excursion = _opened_excursion(rings, feet, cut, opening, ccw)
-        return overlay(shapely.difference, inner, shapely.buffer(shapely.linestrings(excursion), radius))
+        wet = shapely.buffer(shapely.linestrings(excursion), radius, quad_segs=QUAD_SEGS)
+        if not shapely.is_valid(wet):  # GEOS's buffer of a polyline may self-intersect
+            wet = sprayed_region(excursion, np.ones(len(excursion) - 1, bool), radius)
+        return overlay(shapely.difference, inner, wet)
 
     closed = dry(0.0, True)  # what the lines wet, and slivers the buffers' polygons leave
     allowed = OPENING_SLACK * inner.area
