@@ -82,6 +82,20 @@ def summary(name, rows, paper):
     print("| " + " | ".join(cells) + " |")
 
 
+def by_corners(named_rows) -> None:
+    """A plan's mean length over the bounds for each corner count of the polygons."""
+    name, rows = named_rows
+    groups: dict[int, list] = {}
+    for figures, plan, _, b, _, b1 in rows:
+        corners = len(plan.field.polygon.exterior.coords) - 1
+        groups.setdefault(corners, []).append((figures.path_length_m, b, b1))
+    print(f"\n{name}, by corner count (mean length / B, B1 / B, length / B1):")
+    for corners, found in sorted(groups.items()):
+        cells = [statistics.fmean(f[0] / f[1] for f in found), statistics.fmean(f[2] / f[1] for f in found)]
+        cells.append(statistics.fmean(f[0] / f[2] for f in found))
+        print(f"  {corners:2d} corners: " + ", ".join(f"{c:.3f}" for c in cells))
+
+
 def figure(panels, out: Path) -> Path:
     """Plans side by side, each titled with its name and judged figures."""
     fig = new_figure(figsize=(5.0 * len(panels) + 1.6, 4.4), dpi=110)
@@ -139,6 +153,7 @@ def main() -> None:
     summary("spray, completion=dry-walk", run(cases, radius=r, altitude=h, completion="dry-walk"), paper)
     for method in ("torres", "choset"):
         summary(method, run(cases, radius=r, altitude=h, method=method), paper)
+    by_corners(next(row for row in DOSE_ROWS if row[0] == "spray, design=best, objective=length, at 2r"))
     print("\ndose of the planned paths (uniform footprint; means over the polygons, CV = sd / mean):")
     print(
         "| plan | spacing (m) | CV reachable | CV M' | CV M'' | < 0.5 target | > 1.5 target "
@@ -169,7 +184,8 @@ def main() -> None:
         f"the frontier P' {frontier:.1f} m, the interior {statistics.fmean(bounds) - frontier:.1f} m; "
         f"B' mean {statistics.fmean(tight):.1f} m, B' / B {gain:.3f} (1.15 B = {target:.3f} B'); "
         f"B1 (one excursion) mean {statistics.fmean(single):.1f} m, B1 / B "
-        f"{statistics.fmean(s / b for s, b in zip(single, bounds, strict=True)):.3f}\n"
+        f"{statistics.fmean(s / b for s, b in zip(single, bounds, strict=True)):.3f} "
+        f"(1.15 B = {statistics.fmean(1.15 * b / s for s, b in zip(single, bounds, strict=True)):.3f} B1)\n"
     )
 
     b = h / r**2
