@@ -59,8 +59,9 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
-from ..geometry.polyline import cyclic_next, cyclic_previous
+from ..geometry.polyline import cyclic_next, cyclic_previous, signed_area
 from ..geometry.region import convex_offset
+from ..geometry.ring import Ring
 
 _XATOL = 1e-9
 """The minimiser's tolerance along a frontier edge (fraction of the edge)."""
@@ -81,12 +82,9 @@ def _offsets(polygon: BaseGeometry | np.ndarray, radius: float) -> tuple[np.ndar
     return convex_offset(ring, radius), convex_offset(ring, 2.0 * radius)
 
 
-def _perimeter(ring: np.ndarray) -> float:
-    return float(np.hypot(*(cyclic_next(ring) - ring).T).sum()) if len(ring) > 1 else 0.0
-
-
 def _area(ring: np.ndarray) -> float:
-    return Polygon(ring).area if len(ring) >= 3 else 0.0
+    """Area (m^2) of a counter-clockwise ring, 0 for fewer than three points."""
+    return signed_area(ring) if len(ring) >= 3 else 0.0
 
 
 def band_waste(radius: float, depth: float) -> float:
@@ -102,21 +100,23 @@ def area_bound(polygon: BaseGeometry | np.ndarray, radius: float) -> float:
     """``B = P' + (area(M'') - pi r^2) / 2r`` (m), at least ``P'``."""
     frontier, inner = _offsets(polygon, radius)
     excess = max(0.0, _area(inner) - math.pi * radius**2) / (2.0 * radius)
-    return _perimeter(frontier) + excess
+    return Ring(frontier).perimeter + excess
 
 
 def depth_bound(polygon: BaseGeometry | np.ndarray, radius: float) -> float:
     """``B' = P' + max((area(M'') + W) / 2r, 2 (D - r))`` (m), start and end on the frontier."""
     frontier, inner = _offsets(polygon, radius)
-    return _perimeter(frontier) + _depth_excess(frontier, inner, radius)
+    return Ring(frontier).perimeter + _depth_excess(frontier, inner, radius)
 
 
 def _depth_excess(frontier: np.ndarray, inner: np.ndarray, radius: float) -> float:
-    if len(inner) < 3 or _area(inner) <= 0.0:
+    """``B' - P'`` (m): 0 where no point of ``M'`` lies deeper than ``r``."""
+    area = _area(inner)
+    if area <= 0.0:
         return 0.0
     deepest = shapely.maximum_inscribed_circle(Polygon(frontier), 1e-6 * radius).length
     wasted = 2.0 * band_waste(radius, min(radius, max(deepest - radius, 0.0)))
-    return max((_area(inner) + wasted) / (2.0 * radius), 2.0 * (deepest - radius))
+    return max((area + wasted) / (2.0 * radius), 2.0 * (deepest - radius))
 
 
 def one_excursion_bound(polygon: BaseGeometry | np.ndarray, radius: float) -> float:
@@ -125,13 +125,13 @@ def one_excursion_bound(polygon: BaseGeometry | np.ndarray, radius: float) -> fl
     once) is one connected piece is shorter. At least :func:`depth_bound`."""
     frontier, inner = _offsets(polygon, radius)
     hull = _hull_excess(frontier, inner, radius)
-    return _perimeter(frontier) + max(hull, _depth_excess(frontier, inner, radius))
+    return Ring(frontier).perimeter + max(hull, _depth_excess(frontier, inner, radius))
 
 
 def _hull_excess(frontier: np.ndarray, inner: np.ndarray, radius: float) -> float:
     """The least ``integral (h''(u) - <A, u> - r)^+ du`` over frontier points ``A`` (m),
     within the minimiser's tolerance below it."""
-    if len(inner) < 3 or _area(inner) <= 0.0:  # no point of M' deeper than r
+    if _area(inner) <= 0.0:  # no point of M' deeper than r
         return 0.0
     vertices, start, width = normal_cones(inner)
     best = math.inf

@@ -207,12 +207,8 @@ def _split_blocks(
         head = np.vstack([entry, front.walk(s_in, s_cut, ccw), cut])
         tail = np.vstack([cut, front.walk(s_cut, s_in, ccw), entry])
         inner = _opened_excursion(rings, feet, cut, openings[ccw], ccw)[1:]
-        on_head = np.ones(len(head), bool)  # on the way in to the first ring too
-        on_inner = np.ones(len(inner), bool)
-        if len(inner):
-            on_inner[-1] = False
-        else:
-            on_head[-1] = False
+        # on the way in to the first ring too; dry from the excursion's last point onwards
+        on_head, on_inner = _onward_step(np.ones(len(head), bool), np.ones(len(inner), bool), False)
         on_tail = np.append(np.ones(len(tail) - 1, bool), False)
         split[ccw] = ((head, on_head), (inner, on_inner), (tail, on_tail))
     return split
@@ -256,14 +252,15 @@ def _spike_tip(
     return tip
 
 
-def _sprayed_onwards(head_on: np.ndarray, inner_on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The split route's flags with the step on from the excursion's last point sprayed
-    (onto a spike, where it is dry onto lines)."""
+def _onward_step(head_on: np.ndarray, inner_on: np.ndarray, sprayed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """A split route's flags (copies) with the step on from the excursion's last point (the
+    inner rings' last, or the cut where there are none) set to ``sprayed``: dry onto lines,
+    sprayed onto a spike."""
     head_on, inner_on = head_on.copy(), inner_on.copy()
     if len(inner_on):
-        inner_on[-1] = True
+        inner_on[-1] = sprayed
     else:
-        head_on[-1] = True
+        head_on[-1] = sprayed
     return head_on, inner_on
 
 
@@ -474,7 +471,7 @@ def contour_routes(
         for ccw, (blocks, tip) in itertools.product((True, False), splits):
             if tip is not None:  # sprayed out to the spike's tip, dry back to the cut
                 (head, head_on), (block, on), (tail, tail_on) = blocks[ccw]
-                head_on, on = _sprayed_onwards(head_on, on)
+                head_on, on = _onward_step(head_on, on, True)
                 pieces.append(np.concatenate([start, head, block, tip[None], tail, end]))
                 flags.append(np.concatenate([[False], head_on, on, [False], tail_on, [False]]).astype(bool))
                 details.append(_details(name, k, 0, None, True, True, spike=True))
